@@ -17,7 +17,16 @@ from typing import Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    ValidationError,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
 
 from colloidkit import lattice as lat
 from colloidkit.registry import PluginError, Registry, registry
@@ -42,8 +51,10 @@ class _Section(BaseModel):
 class LatticeConfig(_Section):
     """Initial lattice. Named kinds need ``phi``; ``basis`` takes three vectors x1, x2, x3."""
 
-    kind: Literal["bcc", "fcc1", "fcc2", "sc", "bcc_cubic", "fcc_cubic", "basis"] = Field(
-        description="orientation (CONVENTIONS.md) or 'basis' for explicit vectors")
+    kind: Literal["bcc", "fcc1", "fcc2", "sc", "bcc_cubic", "fcc_cubic", "fcc111", "bcc110",
+                  "basis"] = Field(
+        description="orientation (CONVENTIONS.md), 'fcc111'/'bcc110' (densest layers in the "
+                    "sliding plane, turned by shear_angle) or 'basis' for explicit vectors")
     phi: float | None = Field(default=None, gt=0.0, lt=1.0,
                               description="volume fraction; rescales a 'basis' lattice")
     vectors: list[list[float]] | None = Field(
@@ -51,6 +62,10 @@ class LatticeConfig(_Section):
     perturbation: float = Field(default=0.0, ge=0.0,
                                 description="size of the symmetry-breaking kick to x3 (units a)")
     seed: int = Field(default=0, description="seed of the kick's direction in the e1-e3 plane")
+    shear_angle: float = Field(
+        default=0.0, description="kinds fcc111, bcc110: angle (degrees) from a nearest-neighbour "
+                                 "row of the layer to the flow direction e1; 0 is fcc1 or bcc, "
+                                 "30 is fcc2 (docs/theory.md)")
 
     @field_validator("vectors")
     @classmethod
@@ -75,12 +90,23 @@ class LatticeConfig(_Section):
                 raise ValueError(f"kind {self.kind!r} needs 'phi'")
             if self.vectors is not None:
                 raise ValueError(f"'vectors' is only for kind 'basis', not {self.kind!r}")
+        if self.shear_angle != 0.0 and self.kind not in lat.ORIENTED_KINDS:
+            raise ValueError(f"'shear_angle' is only for kinds {', '.join(lat.ORIENTED_KINDS)}, "
+                             f"not {self.kind!r}")
         x = self.initial_basis(perturbed=False)
         try:
             lat.check_no_overlap(x)
         except lat.LatticeError as exc:
             raise ValueError(str(exc)) from None
         return self
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        # the other kinds leave shear_angle out, so their config hashes predate the field
+        out = handler(self)
+        if self.kind not in lat.ORIENTED_KINDS:
+            out.pop("shear_angle", None)
+        return out
 
     def initial_basis(self, perturbed: bool = True) -> np.ndarray:
         """The starting lattice X (columns), scaled to phi, kicked when ``perturbed``."""
@@ -91,7 +117,7 @@ class LatticeConfig(_Section):
             if self.phi is not None:
                 x = lat.scale_to_phi(x, self.phi)
         else:
-            x = lat.build(self.kind, self.phi)
+            x = lat.build(self.kind, self.phi, self.shear_angle)
         return lat.perturb(x, self.perturbation, self.seed) if perturbed else x
 
 

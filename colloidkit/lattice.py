@@ -9,12 +9,17 @@ layer above (CONVENTIONS.md, "Lattices"). phi = (4/3) pi / |det X|.
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
+
+from colloidkit.tensors import rotation_about_e2
 
 SPHERE_VOLUME = 4.0 * np.pi / 3.0
 #: Lattice kinds built from a volume fraction alone.
 NAMED_KINDS = ("bcc", "fcc1", "fcc2", "sc", "bcc_cubic", "fcc_cubic")
+#: Lattice kinds built from a volume fraction and an in-plane shear angle (``build``).
+ORIENTED_KINDS = ("fcc111", "bcc110")
 
 
 class LatticeError(ValueError):
@@ -30,10 +35,18 @@ def _columns(*vectors: tuple[float, float, float]) -> np.ndarray:
     return np.array(vectors, dtype=float).T
 
 
-def build(kind: str, phi: float) -> np.ndarray:
-    """Primitive basis of a named lattice at volume fraction phi (columns x1, x2, x3)."""
+def build(kind: str, phi: float, shear_angle: float = 0.0) -> np.ndarray:
+    """Primitive basis of a named lattice at volume fraction phi (columns x1, x2, x3).
+
+    ``shear_angle`` (degrees) is for the oriented kinds only (``oriented``).
+    """
     if not 0.0 < phi < 1.0:
         raise LatticeError(f"phi must lie in (0, 1), got {phi}")
+    if kind in ORIENTED_KINDS:
+        return oriented(kind, phi, shear_angle)
+    if shear_angle != 0.0:
+        raise LatticeError(f"shear_angle is only for kinds {', '.join(ORIENTED_KINDS)}, "
+                           f"not {kind!r}")
     v = SPHERE_VOLUME / phi
     if kind in ("fcc1", "fcc2"):
         d = (np.sqrt(2.0) * v) ** (1.0 / 3.0)
@@ -59,8 +72,33 @@ def build(kind: str, phi: float) -> np.ndarray:
         s = (4.0 * v) ** (1.0 / 3.0)
         x = _columns((s / 2, 0, s / 2), (s / 2, 0, -s / 2), (s / 2, s / 2, 0))
     else:
-        raise LatticeError(f"unknown lattice kind {kind!r}; named kinds: {', '.join(NAMED_KINDS)}")
+        raise LatticeError(f"unknown lattice kind {kind!r}; named kinds: "
+                           f"{', '.join(NAMED_KINDS + ORIENTED_KINDS)}")
     return x
+
+
+def oriented(kind: str, phi: float, shear_angle: float) -> np.ndarray:
+    """Densest layers (fcc (111), bcc (110)) in the sliding plane, the flow direction e1 at
+    ``shear_angle`` theta (degrees) to a nearest-neighbour row of the layer.
+
+    The fcc1 (``fcc111``) or bcc (``bcc110``) basis, x3 included, turned by -theta about e2
+    (``tensors.rotation_about_e2``): the row x1 = d (cos theta, 0, sin theta), layers stay normal
+    to e2. Symmetry, with L(theta) the lattice as a point set and Mz the mirror e3 -> -e3 (which
+    leaves simple shear unchanged):
+
+    - fcc111: L(0) = fcc1, L(30) = fcc2 (stacking included); period 120, Mz L(theta) =
+      L(60 - theta). The (111) net alone repeats every 60 but its ABC stacking does not:
+      L(theta + 60) is L(theta) turned 180 about e2, i.e. L(theta) sheared along -e1 (L(90) is fcc2
+      sheared backwards). Distinct scenes: theta in [-30, 30].
+    - bcc110: L(0) = bcc (row along <111>); period 180 (centred rectangular (110) net, AB
+      stacking), Mz L(theta) = L(70.53 - theta), 70.53 = arccos(1/3) being the angle between the
+      two <111> rows: theta counts from a row, not from a mirror line of the net (<1-10> at 35.26,
+      <001> at -54.74). Distinct scenes: theta in [-54.74, 35.26].
+    """
+    if not math.isfinite(shear_angle):
+        raise LatticeError(f"shear_angle must be finite, got {shear_angle}")
+    base = build("fcc1" if kind == "fcc111" else "bcc", phi)
+    return rotation_about_e2(-math.radians(shear_angle)) @ base
 
 
 def scale_to_phi(lattice: np.ndarray, phi: float) -> np.ndarray:
@@ -204,3 +242,27 @@ def strain_period(lattice: np.ndarray) -> float | None:
         if v[0] > 1e-9 and abs(v[2]) < 1e-9 * abs(v[0]) and (best is None or v[0] < best):
             best = v[0]
     return None if best is None else float(best / x3[1])
+
+
+def averaging_period(lattice: np.ndarray, max_length: float = 4.0) -> tuple[float, bool] | None:
+    """Strain length of one averaging cycle and whether it is an exact lattice period.
+
+    (strain_period, True) when that period's lattice vector along e1 is at most ``max_length``
+    nearest-neighbour distances. Otherwise a nominal cycle, flagged False: the e1 component of the
+    shortest in-plane lattice vector with a positive e1 component (the row closest to e1 among
+    ties) over the layer spacing h; the sheared lattice then never repeats exactly and the
+    averages converge with the number of cycles. None when the lattice has no layers normal to e2.
+    """
+    frame = layer_frame(lattice)
+    if frame is None:
+        return None
+    in_plane, x3 = frame
+    d = nearest_neighbour_distance(lattice)
+    exact = strain_period(lattice)
+    if exact is not None and exact * x3[1] <= max_length * d * (1.0 + 1e-12):
+        return exact, True
+    rows = [in_plane @ np.array(n) for n in itertools.product(range(-2, 3), repeat=2)]
+    rows = [v for v in rows if v[0] > 1e-9 * d]
+    shortest = min(np.linalg.norm(v) for v in rows)
+    along = max(v[0] for v in rows if np.linalg.norm(v) <= shortest * (1.0 + 1e-9))
+    return float(along / x3[1]), False

@@ -135,7 +135,8 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     scene, integrator = build_scene(config, reg)
     x0 = config.lattice.initial_basis() if lattice0 is None else np.array(lattice0, float)
     x0 = lat.lll_reduce(x0)[0]
-    period = config.run.period or lat.strain_period(x0)
+    window = (config.run.period, True) if config.run.period else lat.averaging_period(x0)
+    period, period_exact = window or (None, False)
     if period is None:
         raise ConfigError("run.period: this lattice has no layers normal to e2; set run.period")
     rc = config.run
@@ -257,6 +258,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     summary.update(wall_time_s=time.perf_counter() - wall0, rhs_evals=scene.rhs_evals,
                    steps=nsteps, saddle_escapes=[{"t": a, "growth_rate": b}
                                                  for a, b in saddle_kicks])
+    summary["period_exact"] = period_exact
     return RunResult(summary, series.arrays(), y[:9].reshape(3, 3).copy(), steady, boundaries)
 
 

@@ -1,7 +1,8 @@
 """Orchestration of one run: assemble the scene, integrate to a steady periodic state, average.
 
-The lattice basis is LLL-reduced after every accepted step (the same lattice, shorter vectors);
-the integrator is restarted with the last step size when the reduction changes the basis.
+The lattice basis is LLL-reduced (the same lattice, shorter vectors) whenever it has grown by
+``LLL_GROWTH`` since the last reduction; the integrator is restarted with the last step size
+when the reduction changes the basis.
 A controlled-stress run below the yield stress ends as soon as the lattice has come to rest
 (``flowing: false``).
 """
@@ -38,6 +39,8 @@ SADDLE_KICK = 1e-4
 MAX_SADDLE_KICKS = 20
 #: Relative step of the finite-difference Jacobian handed to implicit integrators.
 JAC_STEP = 1.5e-8
+#: The basis is LLL-reduced again once its summed squared lengths grow by this factor.
+LLL_GROWTH = 1.02
 #: A failure with spheres closer than this gap (units of a) is reported as driven to contact.
 CONTACT_GAP = 0.05
 
@@ -143,12 +146,22 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     y = np.concatenate([x0.ravel(), np.zeros(NQ)])
     t = 0.0
 
-    def evaluate(yy: np.ndarray):
+    last: list = [None, None, None]  # (state bytes, dy, inst) of the latest evaluation
+
+    def evaluate(yy: np.ndarray, remember: bool = True):
+        """(dy/dt, Instant) at state yy. The latest remembered evaluation is reused: every
+        stepper here ends an accepted step by evaluating its new state (the runner's next call).
+        """
+        key = np.asarray(yy, dtype=float).tobytes()
+        if key == last[0]:
+            return last[1].copy(), last[2]
         lattice = yy[:9].reshape(3, 3)
         inst = scene.instant(lattice)
         dy = np.empty_like(yy)
         dy[:9] = (inst.velocity_gradient @ lattice).ravel()
         dy[9:] = inst.quadrature_rates()
+        if remember:
+            last[:] = key, dy.copy(), inst
         return dy, inst
 
     series = _Series()
@@ -177,10 +190,11 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             h = JAC_STEP * max(abs(yy[k]), 1.0)
             yk = yy.copy()
             yk[k] += h
-            out[:, k] = (rhs(_t, yk) - f0) / h
+            out[:, k] = (evaluate(yk, remember=False)[0] - f0) / h
         return out
 
     stepper = integrator.stepper(rhs, t, y, math.inf, jac=jac)
+    reduce_above = LLL_GROWTH * float(y[:9] @ y[:9])
     saddles_left = MAX_SADDLE_KICKS
     quiet_until = 0.0
     saddle_kicks: list[tuple[float, float]] = []
@@ -237,7 +251,10 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             if rc.max_wall_time_s is not None and time.perf_counter() - wall0 > rc.max_wall_time_s:
                 stop_reason = "max_wall_time"
                 break
+            if float(y[:9] @ y[:9]) <= reduce_above:
+                continue
             reduced, u = lat.lll_reduce(y[:9].reshape(3, 3))
+            reduce_above = LLL_GROWTH * float(reduced.ravel() @ reduced.ravel())
             if not np.array_equal(u, np.eye(3, dtype=u.dtype)):
                 y = y.copy()
                 y[:9] = reduced.ravel()

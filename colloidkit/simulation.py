@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from colloidkit import instant_kernels as kernels
 from colloidkit.interfaces import Constraint, Hydrodynamics, Potential
 from colloidkit.tensors import BASIS, VEC5
 
@@ -88,25 +89,12 @@ class Scene:
         control = self.control if control is None else control
         self.rhs_evals += 1
         energy, nxf = self.potential.energy_and_stress(lattice)
-        r5 = self.resistance(lattice)
-        exf = np.einsum("k,kij->ij", np.linalg.solve(r5, VEC5 @ nxf.ravel()), BASIS)
-        relax = self.constraint.relaxation(exf)
-        relax_vec = VEC5 @ (0.5 * (relax + relax.T)).ravel()
-        if mode == "rate":
-            rate = control
-        else:
-            # S12 = rate * (R:sym(e1e2))_12 + (R:sym(relax))_12 - n<xF>_12 = tau
-            per_rate = shear_viscosity(r5)
-            offset = _S12 @ (r5 @ relax_vec) - nxf[0, 1]
-            rate = (control - offset) / per_rate
-        g = rate * _SHEAR + relax
-        e_vec = rate * _SHEAR_VEC5 + relax_vec
-        t_vec = r5 @ e_vec
-        hyd = np.einsum("k,kij->ij", t_vec, BASIS)
-        stress = hyd - nxf
-        e = 0.5 * (g + g.T)
-        dissipation = float(t_vec @ e_vec)
-        energy_rate = -float(np.sum(nxf * e))
+        nxf = np.ascontiguousarray(nxf, dtype=float)
+        r5 = np.ascontiguousarray(self.resistance(lattice), dtype=float)
+        exf = kernels.electrostatic_rate_of_strain(r5, nxf)
+        relax = np.ascontiguousarray(self.constraint.relaxation(exf), dtype=float)
+        rate, g, stress, hyd, dissipation, energy_rate = kernels.flow_response(
+            r5, nxf, relax, mode == "stress", float(control))
         return Instant(rate, g, stress, hyd, nxf, energy, dissipation + energy_rate,
                        dissipation, energy_rate)
 

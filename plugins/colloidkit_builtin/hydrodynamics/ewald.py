@@ -142,14 +142,10 @@ def _prepare(cell, positions, tol, xi):
     return cell, pos, par, diag
 
 
-def grand_mobility(
-    cell: np.ndarray, positions: np.ndarray, tol: float = DEFAULT_TOL, xi: float | None = None
-) -> np.ndarray:
-    """Periodic far-field FTS grand mobility M (11N x 11N, symmetric positive definite).
-
-    cell: 3x3, columns = lattice vectors [a]; positions: (N, 3) Cartesian [a]; tol: relative
-    accuracy target; xi: optional explicit Ewald splitting (result independent of it).
-    """
+def kernel_arguments(cell: np.ndarray, positions: np.ndarray, tol: float = DEFAULT_TOL,
+                     xi: float | None = None) -> tuple:
+    """The arguments (cell, pos, xi, s_r, s_k, basis, bsym) of ``_ewald_kernels.ewald_mobility``
+    for these inputs (checked and made contiguous)."""
     cell = np.ascontiguousarray(cell, dtype=np.float64)
     pos = np.ascontiguousarray(positions, dtype=np.float64)
     if pos.ndim == 1:
@@ -158,7 +154,18 @@ def grand_mobility(
         raise ValueError("cell must be 3x3 (columns = lattice vectors), positions (N, 3)")
     s_r, s_k = _cutoff_scales(float(tol))
     xi_arg = -XI_FACTOR if xi is None else float(xi)
-    return _k.ewald_mobility(cell, pos, xi_arg, s_r, s_k, _BASIS, _BSYM)
+    return cell, pos, xi_arg, s_r, s_k, _BASIS, _BSYM
+
+
+def grand_mobility(
+    cell: np.ndarray, positions: np.ndarray, tol: float = DEFAULT_TOL, xi: float | None = None
+) -> np.ndarray:
+    """Periodic far-field FTS grand mobility M (11N x 11N, symmetric positive definite).
+
+    cell: 3x3, columns = lattice vectors [a]; positions: (N, 3) Cartesian [a]; tol: relative
+    accuracy target; xi: optional explicit Ewald splitting (result independent of it).
+    """
+    return _k.ewald_mobility(*kernel_arguments(cell, positions, tol, xi))
 
 
 def pair_mobility(rvec: np.ndarray) -> np.ndarray:

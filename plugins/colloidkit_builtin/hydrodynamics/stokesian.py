@@ -84,42 +84,9 @@ def lubrication_tables() -> tuple:
     return (*table_arrays(), *far_field_pair_table())
 
 
-def lubrication_correction(cell: np.ndarray, positions: np.ndarray, s_cut: float) -> np.ndarray:
-    """Sum of R2B - R2B_inf over pairs within centre distance s_cut (11N x 11N)."""
-    from colloidkit_builtin.hydrodynamics import stokesian_kernels as kern
-
-    out, r_min = kern.lubrication_correction(
-        np.ascontiguousarray(cell, dtype=float), np.ascontiguousarray(positions, dtype=float),
-        float(s_cut), *lubrication_tables())
-    if r_min <= 2.0:
-        raise OverlapError(f"spheres overlap: closest centre distance {r_min:.6g} <= 2")
-    return out
-
-
-def grand_resistance(cell: np.ndarray, positions: np.ndarray, ewald_tol: float,
-                     lubrication_cutoff: float | None) -> np.ndarray:
-    """Grand resistance R (11N x 11N): M^-1, plus the lubrication correction when asked."""
-    from colloidkit_builtin.hydrodynamics.ewald import grand_mobility
-
-    r = np.linalg.inv(grand_mobility(cell, positions, tol=ewald_tol))
-    if lubrication_cutoff is not None:
-        r += lubrication_correction(cell, positions, lubrication_cutoff)
-    return r
-
-
-def stress_resistance(grand: np.ndarray, volume: float) -> np.ndarray:
-    """R_TE (5x5) of force- and torque-free particles: 2 I + (1/V) sum_ab Schur(R)_ab.
-
-    The Schur complement over the translational and rotational velocities u is
-    R_EE - R_Eu R_uu^-1 R_uE (uses the symmetry of R: R_Eu = R_uE^T).
-    """
-    from colloidkit_builtin.hydrodynamics import stokesian_kernels as kern
-
-    return kern.stress_resistance(np.ascontiguousarray(grand, dtype=float), float(volume))
-
-
 def stress_resistance_numpy(grand: np.ndarray, volume: float) -> np.ndarray:
-    """Plain-numpy twin of ``stress_resistance`` (the benchmark baseline and a test oracle)."""
+    """Plain-numpy twin of ``stokesian_kernels.stress_resistance`` (the benchmark baseline and
+    a test oracle)."""
     n = grand.shape[0] // 11
     idx = np.arange(11 * n).reshape(n, 11)
     u = idx[:, :6].ravel()
@@ -132,10 +99,20 @@ def stress_resistance_numpy(grand: np.ndarray, volume: float) -> np.ndarray:
 
 def resistance_te(cell: np.ndarray, positions: np.ndarray | None = None, *,
                   ewald_tol: float = 1e-8, lubrication_cutoff: float | None = 4.0) -> np.ndarray:
-    """R_TE (5x5) of a periodic cell with N particles (default one at the origin)."""
+    """R_TE (5x5) of a periodic cell with N particles (default one at the origin), in one
+    compiled call (Ewald mobility, inverse, lubrication, torque-free reduction)."""
+    from colloidkit_builtin.hydrodynamics import stokesian_kernels as kern
+    from colloidkit_builtin.hydrodynamics.ewald import kernel_arguments
+
     pos = np.zeros((1, 3)) if positions is None else np.atleast_2d(positions)
-    grand = grand_resistance(cell, pos, ewald_tol, lubrication_cutoff)
-    return stress_resistance(grand, abs(float(np.linalg.det(cell))))
+    args = kernel_arguments(cell, pos, ewald_tol)
+    if lubrication_cutoff is None:
+        return kern.far_field_resistance_te(*args)
+    r5, r_min = kern.stokesian_resistance_te(*args, float(lubrication_cutoff),
+                                             *lubrication_tables())
+    if r_min <= 2.0:
+        raise OverlapError(f"spheres overlap: closest centre distance {r_min:.6g} <= 2")
+    return r5
 
 
 class FarFieldParams(Params):

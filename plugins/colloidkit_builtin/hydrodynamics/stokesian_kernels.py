@@ -1,4 +1,5 @@
-"""numba kernels of the Stokesian-dynamics assembly: the pairwise lubrication correction.
+"""numba kernels of the Stokesian-dynamics assembly: the pairwise lubrication correction, the
+torque-free reduction to R_TE, and both fused with the Ewald mobility into one call per R_TE.
 
 For N particles in a periodic cell (columns of ``cell``, radius 1), every ordered pair
 (alpha, beta, image n) with centre distance 2 < r < s_cut contributes the two-body correction
@@ -12,6 +13,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from colloidkit_builtin.hydrodynamics._ewald_kernels import ewald_mobility
 from colloidkit_builtin.hydrodynamics.twosphere.assemble import pair_resistance_matrix_nb
 from colloidkit_builtin.hydrodynamics.twosphere.table import interpolate_scalars_into
 
@@ -116,3 +118,23 @@ def stress_resistance(grand, volume):
             out[i, j] /= volume
         out[i, i] += 2.0
     return out
+
+
+@numba.njit(cache=True)
+def far_field_resistance_te(cell, positions, xi, s_r, s_k, basis, bsym):
+    """R_TE (5x5) of R = M^-1, the Ewald far-field model, in one compiled call."""
+    grand = np.linalg.inv(ewald_mobility(cell, positions, xi, s_r, s_k, basis, bsym))
+    return stress_resistance(grand, abs(np.linalg.det(cell)))
+
+
+@numba.njit(cache=True)
+def stokesian_resistance_te(cell, positions, xi, s_r, s_k, basis, bsym, s_cut, x0, inv_dx,
+                            coef, lub, contact, afar, s_max, ff_s0, ff_inv_h, ff_coef):
+    """(R_TE, r_min) of R = M^-1 + sum (R2B - R2B_inf) in one compiled call; R_TE is NaN when
+    two spheres overlap (r_min <= 2)."""
+    grand = np.linalg.inv(ewald_mobility(cell, positions, xi, s_r, s_k, basis, bsym))
+    correction, r_min = lubrication_correction(cell, positions, s_cut, x0, inv_dx, coef, lub,
+                                               contact, afar, s_max, ff_s0, ff_inv_h, ff_coef)
+    if r_min <= 2.0:
+        return np.full((5, 5), np.nan), r_min
+    return stress_resistance(grand + correction, abs(np.linalg.det(cell))), r_min

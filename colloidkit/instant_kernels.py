@@ -1,0 +1,78 @@
+"""numba kernels of one right-hand-side evaluation (the algebra of eqs. 8, 11-13 and 17).
+
+Pure functions on arrays; ``colloidkit.simulation.Scene.instant`` calls them around the
+plugins (potential, hydrodynamics, constraint). Tensors are 3x3, 5-vectors and 5x5 maps use
+the orthonormal basis of ``colloidkit.tensors``.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from colloidkit.tensors import VEC5
+
+_VEC5 = np.ascontiguousarray(VEC5)
+#: 5-vector of sym(e1 e2^T), the unit simple shear.
+_SHEAR5 = np.ascontiguousarray(VEC5[:, 1] * 0.5 + VEC5[:, 3] * 0.5)
+
+
+@numba.njit(cache=True)
+def _to_vec5(a: np.ndarray) -> np.ndarray:
+    out = np.zeros(5)
+    for k in range(5):
+        acc = 0.0
+        for m in range(9):
+            acc += _VEC5[k, m] * a[m // 3, m % 3]
+        out[k] = acc
+    return out
+
+
+@numba.njit(cache=True)
+def _from_vec5(v: np.ndarray) -> np.ndarray:
+    out = np.zeros((3, 3))
+    for m in range(9):
+        acc = 0.0
+        for k in range(5):
+            acc += _VEC5[k, m] * v[k]
+        out[m // 3, m % 3] = acc
+    return out
+
+
+@numba.njit(cache=True)
+def electrostatic_rate_of_strain(resistance: np.ndarray, nxf: np.ndarray) -> np.ndarray:
+    """E^xF = R_TE^-1 : n<xF> (eq. 12), 3x3 symmetric traceless."""
+    return _from_vec5(np.linalg.solve(resistance, _to_vec5(nxf)))
+
+
+@numba.njit(cache=True)
+def flow_response(resistance: np.ndarray, nxf: np.ndarray, relaxation: np.ndarray,
+                  stress_controlled: bool, control: float):
+    """Shear rate, G, S, T, Phi and dV/dt for G = rate e1 e2^T + relaxation (eqs. 8, 11, 17).
+
+    ``control`` is the shear rate, or with ``stress_controlled`` the shear stress S12 (S is
+    affine in the rate, so the rate meeting it is found exactly).
+    Returns (rate, G, S, T, Phi = T:E, dV/dt = -n<xF>:E).
+    """
+    relax5 = _to_vec5(relaxation)
+    t_relax = resistance @ relax5
+    t_shear = resistance @ _SHEAR5
+    s12 = 1.0 / np.sqrt(2.0)  # T12 = s12 * t[0] on this basis
+    if stress_controlled:
+        rate = (control - (s12 * t_relax[0] - nxf[0, 1])) / (s12 * t_shear[0])
+    else:
+        rate = control
+    g = relaxation.copy()
+    g[0, 1] += rate
+    t5 = rate * t_shear + t_relax
+    e5 = rate * _SHEAR5 + relax5
+    hyd = _from_vec5(t5)
+    stress = hyd - nxf
+    dissipation = 0.0
+    for k in range(5):
+        dissipation += t5[k] * e5[k]
+    energy_rate = 0.0
+    for i in range(3):
+        for j in range(3):
+            energy_rate -= nxf[i, j] * 0.5 * (g[i, j] + g[j, i])
+    return rate, g, stress, hyd, dissipation, energy_rate

@@ -44,7 +44,7 @@ BASE_SCENE: dict[str, Any] = {
     "hydrodynamics": {"kind": "stokesian"},
     "constraint": {"kind": "base"},
     "flow": {"mode": "rate", "shear_rate": 0.01},
-    "integrator": {"kind": "auto", "rtol": 1e-7, "atol": 1e-10},
+    "integrator": {"kind": "auto", "rtol": 1e-6, "atol": 1e-9},
     "run": {"max_cycles": 150},
     "output": {"timeseries": True},
 }

@@ -17,5 +17,5 @@ flow:
   shear_stress: 0.08
 integrator:
   kind: auto
-  rtol: 1.0e-7
-  atol: 1.0e-10
+  rtol: 1.0e-6   # docs/accuracy.md: time averages within ~1e-5 of tighter settings
+  atol: 1.0e-9

@@ -16,8 +16,8 @@ flow:
   shear_rate: 0.01
 integrator:
   kind: auto
-  rtol: 1.0e-7
-  atol: 1.0e-10
+  rtol: 1.0e-6   # docs/accuracy.md: time averages within ~1e-5 of tighter settings
+  atol: 1.0e-9
 run:
   cycles: 3
   steady_tol: 1.0e-3

@@ -200,6 +200,24 @@ def reproduce(quick: bool, out_dir: str | None, workers: int | None) -> None:
 
 
 @cli.command()
+@click.option("--quick", is_flag=True,
+              help="pipeline check: 3 angles, 4 rates, far-field hydrodynamics, few cycles")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="output directory (default: runs/beyond or runs/beyond-quick)")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="local processes (default: one per core)")
+def beyond(quick: bool, out_dir: str | None, workers: int | None) -> None:
+    """Orientation map, polycrystal bounds and stress hysteresis beyond the paper (issue 7)."""
+    from colloidkit.beyond import beyond as run_beyond
+
+    out = Path(out_dir or ("runs/beyond-quick" if quick else "runs/beyond"))
+    command = "colloidkit beyond" + (" --quick" if quick else "") + f" --out {out}"
+    path = run_beyond(out, quick=quick, workers=workers, command=command,
+                      progress=lambda msg: click.echo(msg, err=True))
+    click.echo(f"wrote {path}")
+
+
+@cli.command()
 @click.argument("run_dir", metavar="RUN_DIR", type=click.Path(exists=True, file_okay=False))
 @click.option("--block", default=3, show_default=True, help="n: export an n x n x n block")
 @click.option("--every", default=10, show_default=True, help="keep every k-th stored step")
@@ -217,15 +235,17 @@ def export(run_dir: str, block: int, every: int) -> None:
 @set_option
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None)
 @click.option("--workers", type=int, default=None, help="local processes (default: one per core)")
+@click.option("--window", type=click.IntRange(4), default=60, show_default=True,
+              help="cycles of the fixed-window runs (the long reference runs 4x as many)")
 def convergence(config_path: str, overrides: tuple[str, ...], out_dir: str | None,
-                workers: int | None) -> None:
+                workers: int | None, window: int) -> None:
     """Work-precision study: error of the averages against run time for every numerical knob."""
     from colloidkit.convergence import study
 
     _load(config_path, overrides)
     out = Path(out_dir or Path("runs") / f"convergence-{Path(config_path).stem}")
-    for name, path in study(config_path, out, workers=workers,
-                            overrides=list(overrides)).items():
+    for name, path in study(config_path, out, workers=workers, overrides=list(overrides),
+                            window=window).items():
         click.echo(f"{name}: {path}")
 
 

@@ -1,12 +1,23 @@
 """Work-precision study of one scene: error of the time averages against run time, per knob.
 
-Reference: the same scene at tight settings (``REFERENCE``: integrator rtol 1e-10 / atol 1e-13,
-Ewald tolerance 1e-12, lattice-sum tolerance 1e-14, steady_tol 1e-5, 4 averaged blocks).
-Each knob is then varied alone from the reference (the others stay tight), and once all
-together at the default settings. For each setting: relative error of the time-averaged
-shear stress, viscosity, N1, N2 against the reference; wall time; right-hand-side evaluations.
-Outputs: ``convergence.csv``, ``work_precision.png`` (log-log error vs wall time, one curve per
-knob) and ``pareto.json`` (cheapest setting meeting 1e-2, 1e-3, 1e-4 in stress and viscosity).
+Two kinds of knob, two references (both at the tight settings ``REFERENCE``: integrator
+rtol 1e-10 / atol 1e-13, Ewald tolerance 1e-12, lattice-sum tolerance 1e-14, lubrication
+cutoff 6):
+
+* discretisation knobs (integrator and tolerance, Ewald and lattice-sum tolerances, lubrication
+  cutoff) are varied one at a time from the tight settings and averaged over the same fixed
+  window (``window`` cycles, the second half averaged), so the difference from the
+  fixed-window reference is their error alone, not a difference of averaging windows;
+* averaging knobs (``run.steady_tol``, ``run.cycles``) and all defaults together (the scene as
+  configured) are compared with the long-window reference (``LONG_WINDOW`` times as many
+  cycles): their error includes the finite averaging window, the error a user gets.
+
+For each setting: relative error of the time-averaged shear stress, viscosity, N1, N2; wall
+time; right-hand-side evaluations. Outputs: ``convergence.csv``, ``work_precision.png``
+(log-log error vs wall time, one curve per knob) and ``pareto.json`` (for 1e-2, 1e-3, 1e-4 in
+stress and viscosity: the cheapest discretisation and the cheapest averaging setting). The
+lubrication table has one resolution (``twosphere``: interpolation < 1e-8, series ~1e-5 near
+contact; docs/resistance_functions.md), so it is not a knob here.
 """
 
 from __future__ import annotations
@@ -24,71 +35,91 @@ from colloidkit.sweep import RunSpec, local_pool, run_chain, sweep_lock
 
 REFERENCE = {
     "integrator.rtol": 1e-10, "integrator.atol": 1e-13, "potential.tolerance": 1e-14,
-    "run.steady_tol": 1e-5, "run.cycles": 4,
 }
 HYDRO_REFERENCE = {"hydrodynamics.ewald_tol": 1e-12}
-KNOBS: dict[str, list[Any]] = {
+#: A steady tolerance no run meets: the run goes to max_cycles and averages its second half.
+NEVER_STEADY = 1e-14
+#: The long-window reference runs this many times the study's window.
+LONG_WINDOW = 4
+DISCRETISATION_KNOBS: dict[str, list[Any]] = {
     "integrator.rtol": [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9],
     "integrator.kind": ["cash_karp", "dopri5", "radau", "lsoda"],
     "hydrodynamics.ewald_tol": [1e-3, 1e-4, 1e-6, 1e-8],
-    "potential.tolerance": [1e-4, 1e-6, 1e-9],
+    "potential.tolerance": [1e-4, 1e-6, 1e-9, 1e-12],
     "hydrodynamics.lubrication_cutoff": [3.0, 3.5, 4.0, 5.0],
+}
+AVERAGING_KNOBS: dict[str, list[Any]] = {
     "run.steady_tol": [1e-1, 1e-2, 1e-3, 1e-4],
-    "run.cycles": [1, 2, 3],
+    "run.cycles": [1, 2, 3, 5],
 }
 COMPARED = ("shear_stress", "viscosity", "N1", "N2")
 TARGETS = (1e-2, 1e-3, 1e-4)
 
 
-def settings(base: dict[str, Any]) -> list[tuple[str, Any, dict[str, Any]]]:
-    """(knob, value, config data) for the reference, each knob alone, and the defaults."""
-    has_ewald = base.get("hydrodynamics", {}).get("kind") in ("stokesian", "far_field")
-    has_lub = base.get("hydrodynamics", {}).get("kind") == "stokesian"
-    ref = dict(REFERENCE, **(HYDRO_REFERENCE if has_ewald else {}))
+def settings(base: dict[str, Any], window: int = 60
+             ) -> list[tuple[str, Any, str, dict[str, Any]]]:
+    """(knob, value, reference name, config data) of every run of the study; the first two are
+    the references "fixed_window" and "long_window" (reference name "" for themselves)."""
+    kind = base.get("hydrodynamics", {}).get("kind")
+    has_ewald, has_lub = kind in ("stokesian", "far_field"), kind == "stokesian"
+    tight = dict(REFERENCE, **(HYDRO_REFERENCE if has_ewald else {}))
     if has_lub:
-        ref["hydrodynamics.lubrication_cutoff"] = 6.0
-    reference = apply_settings(base, ref)
-    out = [("reference", "tight", reference)]
-    for knob, values in KNOBS.items():
-        if knob.startswith("hydrodynamics.ewald") and not has_ewald:
-            continue
-        if knob.startswith("hydrodynamics.lubrication") and not has_lub:
+        tight["hydrodynamics.lubrication_cutoff"] = 6.0
+    fixed = apply_settings(base, {**tight, "run.steady_tol": NEVER_STEADY,
+                                  "run.max_cycles": window})
+    long = apply_settings(base, {**tight, "run.steady_tol": NEVER_STEADY,
+                                 "run.max_cycles": LONG_WINDOW * window})
+    out = [("reference", "fixed_window", "", fixed), ("reference", "long_window", "", long)]
+    for knob, values in DISCRETISATION_KNOBS.items():
+        if (knob.startswith("hydrodynamics.ewald") and not has_ewald) or (
+                knob.startswith("hydrodynamics.lubrication") and not has_lub):
             continue
         for v in values:
             extra = {knob: v}
             if knob == "integrator.kind":
                 extra["integrator.rtol"] = 1e-7  # methods compared at one tolerance
-            out.append((knob, v, apply_settings(reference, extra)))
-    out.append(("defaults", "all", copy.deepcopy(base)))
+            out.append((knob, v, "fixed_window", apply_settings(fixed, extra)))
+    for knob, values in AVERAGING_KNOBS.items():
+        for v in values:
+            out.append((knob, v, "long_window", apply_settings(base, {knob: v})))
+    out.append(("defaults", "all", "long_window", copy.deepcopy(base)))
     return out
 
 
 def study(config_path: str | Path, out: Path, workers: int | None = None,
-          overrides: list[str] | None = None) -> dict[str, Path]:
+          overrides: list[str] | None = None, window: int = 60) -> dict[str, Path]:
     """Run the study into ``out`` (resumable) and write its table, plot and Pareto choices."""
     base = apply_overrides(read_yaml(config_path), overrides or [])
-    plan = settings(base)
-    specs = []
-    for knob, value, data in plan:
-        config = parse_config(data)
-        specs.append((knob, value, RunSpec({knob: value}, data, config.hash())))
+    plan = settings(base, window)
+    specs = [RunSpec({knob: value}, data, parse_config(data).hash())
+             for knob, value, _, data in plan]
     with sweep_lock(out):
         with local_pool(workers) as pool:
-            futures = [pool.submit(run_chain, [spec], str(out)) for _, _, spec in specs]
+            futures = [pool.submit(run_chain, [spec], str(out)) for spec in specs]
             summaries = [f.result()[0]["summary"] for f in futures]
-    ref = summaries[0]
+    refs = {"fixed_window": summaries[0], "long_window": summaries[1]}
     rows = []
-    for (knob, value, _), s in zip(specs, summaries, strict=True):
-        row = {"knob": knob, "value": value, "wall_time_s": s.get("wall_time_s"),
-               "rhs_evals": s.get("rhs_evals"), "steady": s.get("steady")}
+    for (knob, value, ref_name, _), s in zip(plan, summaries, strict=True):
+        ref = refs.get(ref_name or "long_window")
+        row = {"knob": knob, "value": value, "reference": ref_name or "—",
+               "wall_time_s": s.get("wall_time_s"), "rhs_evals": s.get("rhs_evals"),
+               "cycles": s.get("cycles"), "steady": s.get("steady")}
         for key in COMPARED:
             a, b = s.get(key), ref.get(key)
             row[f"error_{key}"] = (abs(a - b) / abs(b) if a is not None and b not in (None, 0)
                                    else None)
         rows.append(row)
+    rows[0]["error_shear_stress"] = _relative_sigma(summaries[0], "shear_stress")
+    rows[0]["error_viscosity"] = _relative_sigma(summaries[0], "viscosity")
     paths = {"table": _table(out, rows), "pareto": _pareto(out, rows),
-             "plot": _plot(out, rows, config_path)}
+             "plot": _plot(out, rows, config_path, window)}
     return paths
+
+
+def _relative_sigma(summary: dict, key: str) -> float | None:
+    """The fixed-window reference against the long one: its own averaging error."""
+    sigma, value = summary.get("uncertainty", {}).get(key), summary.get(key)
+    return None if sigma is None or not value else abs(sigma / value)
 
 
 def _table(out: Path, rows: list[dict]) -> Path:
@@ -101,43 +132,48 @@ def _table(out: Path, rows: list[dict]) -> Path:
 
 
 def _pareto(out: Path, rows: list[dict]) -> Path:
-    """Cheapest single setting whose stress and viscosity errors are below each target."""
-    choice = {}
+    """For each target: the cheapest discretisation setting (fixed-window rows) and the cheapest
+    averaging setting (long-window rows) whose stress and viscosity errors are below it. The
+    two errors add, so a run meeting a target needs both choices."""
+    choice: dict[str, dict] = {}
     for target in TARGETS:
-        ok = [r for r in rows[1:] if r["error_shear_stress"] is not None
-              and max(r["error_shear_stress"], r["error_viscosity"]) <= target]
-        best = min(ok, key=lambda r: r["wall_time_s"], default=None)
-        choice[f"{target:g}"] = None if best is None else {
-            "knob": best["knob"], "value": best["value"], "wall_time_s": best["wall_time_s"],
-            "error_shear_stress": best["error_shear_stress"],
-            "error_viscosity": best["error_viscosity"]}
+        picks = {}
+        for group in ("fixed_window", "long_window"):
+            ok = [r for r in rows[2:] if r["reference"] == group
+                  and r["error_shear_stress"] is not None and r["error_viscosity"] is not None
+                  and max(r["error_shear_stress"], r["error_viscosity"]) <= target]
+            best = min(ok, key=lambda r: r["wall_time_s"], default=None)
+            picks["discretisation" if group == "fixed_window" else "averaging"] = (
+                None if best is None else {k: best[k] for k in (
+                    "knob", "value", "wall_time_s", "error_shear_stress", "error_viscosity")})
+        choice[f"{target:g}"] = picks
     write_json(out / "pareto.json", choice)
     return out / "pareto.json"
 
 
-def _plot(out: Path, rows: list[dict], config_path: str | Path) -> Path:
+def _plot(out: Path, rows: list[dict], config_path: str | Path, window: int) -> Path:
     from matplotlib.figure import Figure
 
     from colloidkit.io import atomic_path
 
     fig = Figure(figsize=(7, 5))
     ax = fig.add_subplot()
-    knobs = dict.fromkeys(r["knob"] for r in rows[1:])
+    knobs = dict.fromkeys(r["knob"] for r in rows[2:])
     for knob in knobs:
         pts = [(r["wall_time_s"], max(r["error_shear_stress"] or 0, 1e-16))
                for r in rows if r["knob"] == knob and r["error_shear_stress"] is not None]
         if pts:
             pts.sort()
             ax.loglog(*zip(*pts, strict=True), marker="o", label=knob)
-    ref = rows[0]
-    ax.axvline(ref["wall_time_s"], color="0.6", ls=":", label="reference cost")
+    ax.axvline(rows[0]["wall_time_s"], color="0.6", ls=":", label="fixed-window reference cost")
     for target in TARGETS:
         ax.axhline(target, color="0.85", lw=0.8)
     ax.set_xlabel("wall time [s]")
     ax.set_ylabel("relative error of time-averaged shear stress")
     ax.set_title(f"work-precision: {Path(config_path).name}")
     ax.legend(fontsize=7)
-    fig.text(0.01, 0.01, f"reference: {json.dumps(REFERENCE)}; {len(rows)} runs", fontsize=6)
+    fig.text(0.01, 0.01, f"reference: {json.dumps(REFERENCE)}, window {window} cycles "
+             f"(long: {LONG_WINDOW * window}); {len(rows)} runs", fontsize=6)
     path = out / "work_precision.png"
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110, format="png")

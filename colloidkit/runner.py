@@ -348,6 +348,7 @@ def run(config: Config, lattice0: np.ndarray | None = None, reg: Registry | None
 
     result = integrate(config, lattice0, reg, progress)
     s = result.summary
+    _check_initial_stability(config, s, reg)
     components: dict[str, dict] = {"cycle_spread": dict(s["uncertainty"])}
     if config.run.ensemble > 1 and lattice0 is None:
         members = [dict(s)] + [
@@ -375,6 +376,24 @@ def run(config: Config, lattice0: np.ndarray | None = None, reg: Registry | None
     s["uncertainty"] = unc.combine(components)
     s["uncertainty_components"] = components
     return result
+
+
+def _check_initial_stability(config: Config, summary: dict, reg: Registry | None) -> None:
+    """Record the lowest relaxed-Hessian eigenvalue of the unkicked initial lattice and flag a
+    mechanically unstable one (CONVENTIONS.md: bcc at phi = 0.33 for kappa >~ 3.3): its flow
+    describes a crystal that would not survive at rest."""
+    from colloidkit.properties import relaxed_hessian
+
+    potential = build_components(config, reg)[0]
+    lowest = float(np.linalg.eigvalsh(
+        relaxed_hessian(potential, config.lattice.initial_basis(perturbed=False)))[0])
+    summary["relaxed_hessian_min_eigenvalue"] = lowest
+    summary["initial_lattice_stable"] = lowest > 0.0
+    if lowest <= 0.0:
+        summary["flags"].append(
+            f"initial lattice is mechanically unstable at rest (relaxed-Hessian eigenvalue "
+            f"{lowest:.3g} < 0; colloidkit properties): the flow is that of a crystal that "
+            "would deform spontaneously")
 
 
 def _with_seed(config: Config, seed: int) -> Config:

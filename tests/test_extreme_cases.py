@@ -1,0 +1,115 @@
+"""Stiff and extreme scenes with the default integrator (``auto``, default tolerances): each must
+reach a steady state with the energy balance (eq. 17) closed, or stop with its cause named.
+
+The yield-stress reference (bcc, phi = 0.33, kappa = 2, dilute: 0.058537) is the quasi-static
+value of CONVENTIONS.md, computed independently of the time integration.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from colloidkit.config import parse_config
+from colloidkit.runner import build_components, run
+from colloidkit.simulation import shear_viscosity
+
+SCENE = {
+    "lattice": {"kind": "fcc2", "phi": 0.33, "perturbation": 1e-3, "seed": 1},
+    "potential": {"kind": "debye_huckel", "kappa": 2.0},
+    "hydrodynamics": {"kind": "dilute"},
+    "constraint": {"kind": "base"},
+    "flow": {"mode": "rate", "shear_rate": 0.05},
+    "integrator": {"kind": "auto"},
+}
+BCC_DILUTE_YIELD = 0.058537
+
+
+def _run(builtin_registry, **sections):
+    data = copy.deepcopy(SCENE)
+    for name, values in sections.items():
+        data[name] = values if name == "flow" else {**data.get(name, {}), **values}
+    config = parse_config(data, builtin_registry)
+    return config, run(config, reg=builtin_registry).summary
+
+
+def _high_frequency_viscosity(config, builtin_registry) -> float:
+    hydro = build_components(config, builtin_registry)[1]
+    return shear_viscosity(hydro.resistance(config.lattice.initial_basis(perturbed=False)))
+
+
+def _converged(s) -> None:
+    assert s["steady"] and s["flowing"] and not s["flags"], s["flags"]
+    assert s["energy_balance_error"] < 1e-4
+    assert np.isfinite([s["shear_stress"], s["viscosity"], s["N1"], s["N2"]]).all()
+
+
+def test_short_ranged_kappa_16_full_sd_converges(builtin_registry):
+    """kappa = 16: forces fall by e^-16 per radius, a stiff, nearly hard-sphere scene."""
+    config, s = _run(builtin_registry, potential={"kappa": 16.0},
+                     hydrodynamics={"kind": "stokesian"},
+                     flow={"mode": "rate", "shear_rate": 1e-3})
+    _converged(s)
+    eta_hf = _high_frequency_viscosity(config, builtin_registry)
+    # the rate is ~0.3 G0/eta: well past the transition, close to the hydrodynamic plateau
+    assert eta_hf < s["viscosity"] < 1.2 * eta_hf
+
+
+def test_dilute_crystal_phi_0_05_tiny_modulus_converges(builtin_registry):
+    config, s = _run(builtin_registry, lattice={"phi": 0.05},
+                     hydrodynamics={"kind": "stokesian"},
+                     flow={"mode": "rate", "shear_rate": 3e-4})
+    _converged(s)
+    assert s["viscosity"] > _high_frequency_viscosity(config, builtin_registry)
+
+
+def test_shear_rate_10_full_sd_is_hydrodynamic(builtin_registry):
+    config, s = _run(builtin_registry, hydrodynamics={"kind": "stokesian"},
+                     flow={"mode": "rate", "shear_rate": 10.0})
+    _converged(s)
+    assert s["viscosity"] == pytest.approx(_high_frequency_viscosity(config, builtin_registry),
+                                           rel=0.05)
+
+
+def test_dense_crystal_phi_0_42_dilute_converges(builtin_registry):
+    _, s = _run(builtin_registry, lattice={"phi": 0.42}, flow={"mode": "rate", "shear_rate": 0.1})
+    _converged(s)
+
+
+@pytest.mark.parametrize("factor, flowing", [(0.98, False), (1.02, True)])
+def test_controlled_stress_just_below_and_above_yield(builtin_registry, factor, flowing):
+    _, s = _run(builtin_registry, lattice={"kind": "bcc"},
+                flow={"mode": "stress", "shear_stress": factor * BCC_DILUTE_YIELD})
+    assert s["flowing"] is flowing
+    if flowing:
+        _converged(s)
+        assert s["shear_stress"] == pytest.approx(factor * BCC_DILUTE_YIELD, rel=1e-12)
+    else:
+        assert s["stop_reason"] == "at_rest" and abs(s["shear_rate"]) < 1e-6
+
+
+def test_unstable_bcc_kappa_7_6_runs_and_is_flagged(builtin_registry):
+    """CONVENTIONS.md: bcc at phi = 0.33, kappa = 7.6 is unstable at rest; the base constraint
+    holds G12 at the imposed rate, so the flow runs, but the summary must say so."""
+    _, s = _run(builtin_registry, lattice={"kind": "bcc"}, potential={"kappa": 7.6})
+    assert s["steady"] and s["energy_balance_error"] < 1e-4
+    assert s["initial_lattice_stable"] is False and s["relaxed_hessian_min_eigenvalue"] < 0
+    assert any("mechanically unstable" in f for f in s["flags"])
+
+
+def test_stable_lattice_is_not_flagged(builtin_registry):
+    _, s = _run(builtin_registry, flow={"mode": "rate", "shear_rate": 1.0})
+    assert s["initial_lattice_stable"] is True and not s["flags"]
+
+
+@pytest.mark.slow
+def test_shear_rate_1e_5_converges_or_is_flagged(builtin_registry):
+    """gamma-dot = 1e-5, a stiffness ratio G0/(eta gamma-dot) ~ 2e4: bounded to 60 cycles; the
+    averages must be finite with the energy balance closed, steady or flagged as not."""
+    _, s = _run(builtin_registry, flow={"mode": "rate", "shear_rate": 1e-5},
+                run={"max_cycles": 60})
+    assert np.isfinite([s["shear_stress"], s["viscosity"]]).all()
+    assert s["energy_balance_error"] < 1e-4
+    assert s["steady"] or any("not steady" in f for f in s["flags"])

@@ -204,15 +204,18 @@ def test_cutoff_convergence_e20_versus_e30(row):
 def test_truncation_bound_covers_the_dropped_tail(cls, kind, phi, kappa):
     pot = cls.from_dict({"kappa": kappa})
     x = sheared(build(kind, phi), 0.25)
-    err = pot.truncation_error(x)
-    v, s, g0 = pot.lattice_sums(x)
-    v_far, s_far, g_far = lattice_sum(pot.code, kappa, x, err.r_cut + 12.0 / kappa)
-    assert abs(v_far - v) <= err.energy
-    assert np.linalg.norm(s_far - s) <= err.stress
-    assert abs(g_far - g0) <= err.modulus
-    assert err.energy_rel < pot.params.tolerance
-    assert err.stress_rel < pot.params.tolerance
+    for with_modulus in (False, True):
+        err = pot.truncation_error(x, with_modulus=with_modulus)
+        v, s, g0 = pot.lattice_sums(x, with_modulus=with_modulus)
+        v_far, s_far, g_far = lattice_sum(pot.code, kappa, x, err.r_cut + 12.0 / kappa)
+        assert abs(v_far - v) <= err.energy
+        assert np.linalg.norm(s_far - s) <= err.stress
+        assert abs(g_far - g0) <= err.modulus
+        assert err.energy_rel < pot.params.tolerance
+        assert err.stress_rel < pot.params.tolerance
     assert err.modulus_rel < 1e2 * pot.params.tolerance
+    # the time loop's radius (V and n<xF> only) is never longer than G0's
+    assert pot.cutoff(x, with_modulus=False) <= err.r_cut
 
 
 def test_looser_tolerance_gives_a_shorter_cutoff_with_a_larger_bound():

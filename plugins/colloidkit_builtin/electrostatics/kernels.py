@@ -158,20 +158,20 @@ def _log_tails(coef: np.ndarray, kappa: float, det: float, rho: float, r_cut: fl
 
 
 @numba.njit(cache=True)
-def _deficit(log_tails: np.ndarray, log_targets: np.ndarray) -> float:
-    """max over quantities of log(tail / target); <= 0 when every tolerance is met."""
-    return max(
-        log_tails[0] - log_targets[0],
-        log_tails[1] + _LOG_SQRT3 - log_targets[1],
-        log_tails[2] - log_targets[1],
-    )
+def _deficit(log_tails: np.ndarray, log_targets: np.ndarray, with_modulus: bool) -> float:
+    """max over quantities of log(tail / target); <= 0 when every tolerance is met (G0 only
+    ``with_modulus``)."""
+    d = max(log_tails[0] - log_targets[0], log_tails[1] + _LOG_SQRT3 - log_targets[1])
+    return max(d, log_tails[2] - log_targets[1]) if with_modulus else d
 
 
 @numba.njit(cache=True)
 def cutoff_radius(
-    code: int, kappa: float, log_tol: float, coef: np.ndarray, x: np.ndarray
+    code: int, kappa: float, log_tol: float, coef: np.ndarray, x: np.ndarray,
+    with_modulus: bool = True,
 ) -> float:
-    """Smallest r_cut meeting the relative tolerance exp(log_tol) (module docstring)."""
+    """Smallest r_cut meeting the relative tolerance exp(log_tol) (module docstring) for V and
+    n<xF>, and for G0 ``with_modulus`` (G0's tail decays slowest: it sets the radius)."""
     _, det, rho, ell = _geometry(x)
     log_u, log_f = _log_lower_bounds(code, kappa, ell)
     log_phi2 = math.log(2.0 * SPHERE_VOLUME / det)
@@ -179,7 +179,7 @@ def cutoff_radius(
     r = max(2.0 * rho + 2.0 / kappa, ell * (1.0 + 1e-9))
     # d(log tail)/dr lies in (-kappa, 0): the step deficit/kappa never overshoots the root
     for _ in range(200):
-        d = _deficit(_log_tails(coef, kappa, det, rho, r), targets)
+        d = _deficit(_log_tails(coef, kappa, det, rho, r), targets, with_modulus)
         if d <= 0.0:
             break
         r += d / kappa + 1e-12 * r
@@ -257,10 +257,12 @@ def lattice_sum(
 
 @numba.njit(cache=True)
 def converged_sum(
-    code: int, kappa: float, log_tol: float, coef: np.ndarray, x: np.ndarray
+    code: int, kappa: float, log_tol: float, coef: np.ndarray, x: np.ndarray,
+    with_modulus: bool = True,
 ) -> tuple[float, np.ndarray, float, float]:
-    """``lattice_sum`` at ``cutoff_radius``: (V, n<xF>, G0, r_cut) in one compiled call."""
-    r_cut = cutoff_radius(code, kappa, log_tol, coef, x)
+    """``lattice_sum`` at ``cutoff_radius``: (V, n<xF>, G0, r_cut) in one compiled call; G0
+    meets the tolerance only ``with_modulus``."""
+    r_cut = cutoff_radius(code, kappa, log_tol, coef, x, with_modulus)
     v, s, g0 = lattice_sum(code, kappa, x, r_cut)
     return v, s, g0, r_cut
 
@@ -305,37 +307,44 @@ class LatticeSumPotential(Potential):
         self._log_tol = math.log(params.tolerance)
         self._coef = tail_coefficients(self.code, self._kappa)
 
-    def cutoff(self, lattice: np.ndarray) -> float:
-        """Lattice-sum radius r_cut (units a) meeting ``tolerance`` for this basis."""
+    def cutoff(self, lattice: np.ndarray, with_modulus: bool = True) -> float:
+        """Lattice-sum radius r_cut (units a) meeting ``tolerance`` for this basis, for V and
+        n<xF> and, ``with_modulus``, G0 (which needs the longest radius)."""
         x = np.ascontiguousarray(lattice, dtype=np.float64)
-        return cutoff_radius(self.code, self._kappa, self._log_tol, self._coef, x)
+        return cutoff_radius(self.code, self._kappa, self._log_tol, self._coef, x, with_modulus)
 
-    def lattice_sums(self, lattice: np.ndarray) -> tuple[float, np.ndarray, float]:
-        """(V, n<xF>, G0) from one pass over the lattice."""
+    def lattice_sums(self, lattice: np.ndarray, with_modulus: bool = True
+                     ) -> tuple[float, np.ndarray, float]:
+        """(V, n<xF>, G0) from one pass over the lattice (G0 converged ``with_modulus``)."""
         x = np.ascontiguousarray(lattice, dtype=np.float64)
-        return converged_sum(self.code, self._kappa, self._log_tol, self._coef, x)[:3]
+        return converged_sum(self.code, self._kappa, self._log_tol, self._coef, x,
+                             with_modulus)[:3]
 
     def energy(self, lattice: np.ndarray) -> float:
         """V(X), eq. 3: energy per unit volume, every lattice point but the origin, no 1/2."""
-        return self.lattice_sums(lattice)[0]
+        return self.lattice_sums(lattice, with_modulus=False)[0]
 
     def stress(self, lattice: np.ndarray) -> np.ndarray:
         """n<xF>(X), eq. 6: symmetric 3x3, not traceless; tau_el = -n<xF>_12."""
-        return self.lattice_sums(lattice)[1]
+        return self.lattice_sums(lattice, with_modulus=False)[1]
 
     def energy_and_stress(self, lattice: np.ndarray) -> tuple[float, np.ndarray]:
-        """(V, n<xF>) from one lattice sum."""
-        v, s, _ = self.lattice_sums(lattice)
+        """(V, n<xF>) from one lattice sum, cut where V and n<xF> meet the tolerance (the time
+        loop's call: G0 is not needed there and would need a longer radius)."""
+        v, s, _ = self.lattice_sums(lattice, with_modulus=False)
         return v, s
 
     def modulus(self, lattice: np.ndarray) -> float:
         """G0 = d^2V/dgamma^2 at gamma = 0 under X -> (I + gamma e1 e2^T) X (eq. 18)."""
         return self.lattice_sums(lattice)[2]
 
-    def truncation_error(self, lattice: np.ndarray) -> TruncationError:
-        """Cutoff and the bounds on what it drops from V, n<xF> and G0 (absolute, relative)."""
+    def truncation_error(self, lattice: np.ndarray, with_modulus: bool = False
+                         ) -> TruncationError:
+        """Cutoff and the bounds on what it drops from V, n<xF> and G0 (absolute, relative), at
+        the time loop's radius, or at G0's ``with_modulus``."""
         x = np.ascontiguousarray(lattice, dtype=np.float64)
-        v, s, g0, r_cut = converged_sum(self.code, self._kappa, self._log_tol, self._coef, x)
+        v, s, g0, r_cut = converged_sum(self.code, self._kappa, self._log_tol, self._coef, x,
+                                        with_modulus)
         tails = tail_bounds(self._coef, self._kappa, x, r_cut)
         values = (abs(v), float(np.linalg.norm(s)), abs(g0))
         rel = [t / val if val > 0.0 else math.inf for t, val in zip(tails, values, strict=True)]

@@ -59,7 +59,7 @@ class Plot:
 
 # --------------------------------------------------------------------------------- common ---
 
-def _log_ticks(ax) -> None:
+def log_ticks(ax) -> None:
     """Readable log axes: 1-2-5 labels on axes spanning under 2 decades, no minor labels."""
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
@@ -76,7 +76,7 @@ def _fmt(value: float | None, digits: int = 4) -> str:
     return "n/a" if value is None or not math.isfinite(value) else f"{value:.{digits}g}"
 
 
-def _new_figure(title: str, caption: str, ncols: int = 1,
+def new_figure(title: str, caption: str, ncols: int = 1,
                 size: tuple[float, float] = (6.4, 4.6), nrows: int = 1,
                 **subplots: Any) -> tuple[Figure, list]:
     """A constrained-layout figure with a title and a wrapped caption under the axes."""
@@ -97,7 +97,7 @@ def _table_csv(table: Table) -> str:
     return buf.getvalue()
 
 
-def _write(plot: Plot, out: Path) -> Path:
+def write_plot(plot: Plot, out: Path) -> Path:
     """Write ``plot`` as out/<name>.png and out/<name>.csv, each atomically."""
     png = out / f"{plot.name}.png"
     with atomic_path(png) as tmp:
@@ -191,7 +191,7 @@ def _time_plot(run: RunData, curves: dict[str, np.ndarray], title: str, ylabel: 
     t = run.series["t"]
     caption = (f"Last {SHOWN_CYCLES} cycles shown (shaded: averaging window, where shorter). "
                + run_caption(run.summary, caption_keys))
-    fig, (ax,) = _new_figure(title, caption, size=(7.4, 4.6))
+    fig, (ax,) = new_figure(title, caption, size=(7.4, 4.6))
     table: dict[str, Sequence[Any]] = {"t": t[shown], "strain": run.series["strain"][shown]}
     for (label, values), color in zip(curves.items(), COLORS, strict=False):
         mean = _mean_of(run.summary, label)
@@ -343,7 +343,7 @@ def trajectory_figure(run: RunData, layer: Layer) -> Plot:
     caption = ("Base layer of the initial lattice; x3 of every cycle of the averaging window "
                "drawn over the same base particles. "
                + run_caption(run.summary, ("shear_stress", "viscosity")))
-    fig, (ax,) = _new_figure("Lattice trajectory of x3 over the base layer (cf. paper Figs. 5-7)",
+    fig, (ax,) = new_figure("Lattice trajectory of x3 over the base layer (cf. paper Figs. 5-7)",
                              caption, size=_figure_size(layer))
     _draw_layer(ax, layer)
     ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
@@ -388,7 +388,7 @@ def energy_figure(run: RunData, layer: Layer, potential) -> Plot:
                f"{gx.shape[1]}x{gx.shape[0]} grid; contour interval {levels[1] - levels[0]:.3g} "
                "(top decile of V left blank). "
                + run_caption(run.summary, ("shear_stress", "viscosity")))
-    fig, (ax,) = _new_figure("Stored electrostatic energy V and the x3 trajectory "
+    fig, (ax,) = new_figure("Stored electrostatic energy V and the x3 trajectory "
                              "(cf. paper Fig. 13)", caption, size=_figure_size(layer, 1.2))
     cs = ax.contour(gx, gz, v, levels=levels, cmap="viridis", linewidths=0.8, zorder=2)
     _draw_layer(ax, layer, filled=False)
@@ -577,7 +577,7 @@ def _rheology_axes(axes: list, rows: list[SweepRow], panels: Sequence[Panel],
         ax.set_xlabel(panel.xlabel)
         ax.set_ylabel(panel.ylabel)
         ax.grid(True, which="both", lw=0.3, color="0.85")
-        _log_ticks(ax)
+        log_ticks(ax)
     handles = [Line2D([], [], color=COLORS[i % len(COLORS)], marker=marker_of(g, i), ms=5,
                       label=label(g)) for i, g in enumerate(groups)]
     axes[-1].legend(handles=handles + _status_handles(rows), fontsize=6.5, loc="best")
@@ -620,7 +620,7 @@ RHEOLOGY_KEYS = ("shear_rate", "shear_stress", "viscosity")
 
 def rheology_figure(rows: list[SweepRow]) -> Plot:
     """Stress vs rate and viscosity vs stress, log-log, one curve per group (paper Fig. 4)."""
-    fig, axes = _new_figure("Rheology: (a) stress vs rate, (b) viscosity vs stress; open = "
+    fig, axes = new_figure("Rheology: (a) stress vs rate, (b) viscosity vs stress; open = "
                             "controlled rate, closed = controlled stress (cf. paper Fig. 4)",
                             sweep_caption(rows, ("shear_stress", "viscosity")), ncols=2,
                             size=(9.0, 4.6))
@@ -634,7 +634,7 @@ def hydrodynamics_figure(rows: list[SweepRow]) -> Plot:
     def kind(r: SweepRow) -> tuple:
         return tuple(sorted(r.group, key=lambda kv: kv[0] != "hydrodynamics.kind"))
 
-    fig, axes = _new_figure("Effect of the hydrodynamic approximation (cf. paper Fig. 11)",
+    fig, axes = new_figure("Effect of the hydrodynamic approximation (cf. paper Fig. 11)",
                             sweep_caption(rows, ("shear_stress", "viscosity")), ncols=2,
                             size=(9.0, 4.6))
     _rheology_axes(axes, rows, (RATE_STRESS, STRESS_VISCOSITY), kind, _label,
@@ -653,7 +653,7 @@ def viscosity_parts_figure(rows: list[SweepRow]) -> Plot:
     groups = list(dict.fromkeys(r.group for r in rows))
     ncols = min(len(groups), 3)
     nrows = -(-len(groups) // ncols)
-    fig, axes = _new_figure("Viscosity and its hydrodynamic and electrostatic parts "
+    fig, axes = new_figure("Viscosity and its hydrodynamic and electrostatic parts "
                             "(cf. paper Fig. 14)", sweep_caption(rows, tuple(VISCOSITY_PARTS)),
                             ncols=ncols, nrows=nrows, size=(4.0 + 2.6 * ncols, 1.6 + 3.2 * nrows),
                             sharex=True, sharey=True)
@@ -678,7 +678,7 @@ def viscosity_parts_figure(rows: list[SweepRow]) -> Plot:
                for lbl, c in zip(VISCOSITY_PARTS.values(), COLORS, strict=False)]
     axes[0].legend(handles=handles + _status_handles(rows), fontsize=7, loc="best")
     for ax in axes:
-        _log_ticks(ax)
+        log_ticks(ax)
     return Plot("viscosity_parts", fig, _table(rows, tuple(VISCOSITY_PARTS), {}))
 
 
@@ -741,7 +741,7 @@ def collapsed_figure(rows: list[SweepRow], scales: dict[tuple, Scale]) -> Plot:
                "of the resolved config. "
                + (f"{left_out} runs of curves with < 2 steady runs left out. " if left_out else "")
                + sweep_caption(shown, ("shear_stress", "viscosity")))
-    fig, axes = _new_figure("Collapsed rheology, scaled by G0 and eta_inf (cf. paper Figs. 8-10)",
+    fig, axes = new_figure("Collapsed rheology, scaled by G0 and eta_inf (cf. paper Figs. 8-10)",
                             caption, ncols=2, size=(9.0, 4.8))
     _rheology_axes(axes, shown, panels, lambda r: r.group, label,
                    lambda _g, i: MARKERS[i % len(MARKERS)])
@@ -792,4 +792,4 @@ def plot_directory(path: Path) -> list[Path]:
         raise ValueError(
             f"{path} is neither a run directory (missing {', '.join(run_missing)}){failed} nor "
             f"a sweep directory (missing {', '.join(sweep_missing)})")
-    return [_write(p, path / "figures") for p in plots]
+    return [write_plot(p, path / "figures") for p in plots]

@@ -43,7 +43,9 @@ Ordering of the bounds. Newtonian grains: Voigt is the arithmetic, Reuss the har
 viscosities, so eta_R <= eta_V; so it is for power-law grains with one common exponent. For
 dissimilar nonlinear grains that pointwise ordering at a matched mean rate is NOT a theorem (the
 variational bounds order the dissipation potentials, not the stress at each rate;
-tests/test_polycrystal.py has a counterexample); ``reuss_vs_voigt`` checks it on data.
+tests/test_polycrystal.py has a counterexample), and where a grain's stress falls the
+equal-rate state uses the falling part, which equal stress cannot reach; ``reuss_vs_voigt``
+checks the ordering on data and marks where every grain is single-valued.
 """
 
 from __future__ import annotations
@@ -348,8 +350,10 @@ class BoundComparison:
     """Reuss points (mean rate, stress) beside the Voigt stress at the same mean rate."""
 
     rates: np.ndarray
+    stresses: np.ndarray
     reuss_viscosity: np.ndarray
     voigt_viscosity: np.ndarray  # NaN where the mean rate is outside the grains' common rates
+    single_valued: np.ndarray  # no grain bistable at the stress nor falling at the mean rate
 
     @property
     def reuss_le_voigt(self) -> np.ndarray:
@@ -360,11 +364,24 @@ class BoundComparison:
 
 def reuss_vs_voigt(grains: Sequence[Grain], weights: Sequence[float],
                    curve: ReussCurve) -> BoundComparison:
-    """Compare the bounds at matched mean rate on the Reuss curve's non-extrapolated points."""
+    """Compare the bounds at matched mean rate on the Reuss curve's non-extrapolated points.
+
+    ``single_valued`` marks the points where the premise of the Newtonian and power-law
+    orderings (every grain's stress rising with its rate) holds for both states: no grain of
+    positive weight has two branches at that stress (tau2* <= tau <= tau1*) or falls at the mean
+    rate (rate1* < rate < rate2*). Elsewhere the equal-rate state puts grains on the falling
+    part of their curves, which the equal-stress state cannot reach.
+    """
     keep = ~curve.extrapolated & (curve.rates > 0)
-    rates = curve.rates[keep]
+    rates, tau = curve.rates[keep], curve.stresses[keep]
     eta_v = voigt_stress(grains, weights, rates) / rates if rates.size else np.array([])
-    return BoundComparison(rates, curve.viscosities[keep], eta_v)
+    single = np.ones(rates.shape, bool)
+    for wi, g in zip(_normalised(weights), grains, strict=True):
+        j = g.jump() if wi > 0.0 else None
+        if j is not None:
+            single &= ~((tau >= j.tau2) & (tau <= j.tau1))
+            single &= ~((rates > j.rate1) & (rates < j.rate2))
+    return BoundComparison(rates, tau, curve.viscosities[keep], eta_v, single)
 
 
 def mixture_jump(fcc1: Grain, fcc2: Grain, fraction: float, bound: Bound) -> Jump | None:

@@ -118,6 +118,17 @@ def test_reuss_sweeps_take_the_low_branch_up_and_the_high_branch_down():
     assert up.rates[0] == down.rates[0] < R1 and up.rates[2] == down.rates[2] > R2
 
 
+def test_bound_comparison_marks_where_a_grain_is_bistable_or_falling():
+    grains, w = [newtonian(1.0), n_grain()], [0.5, 0.5]
+    tau1, tau2 = n_curve(R1), n_curve(R2)
+    tau = np.array([0.5 * tau2, 0.5 * (tau1 + tau2), 1.5 * tau1, 4.0])
+    cmp = reuss_vs_voigt(grains, w, reuss(grains, w, tau, "down"))
+    inside = (cmp.stresses >= tau2) & (cmp.stresses <= tau1)
+    falling = (cmp.rates > R1) & (cmp.rates < R2)
+    assert cmp.single_valued.tolist() == (~inside & ~falling).tolist()
+    assert cmp.single_valued.any() and not cmp.single_valued.all()
+
+
 def test_stresses_outside_a_grain_are_not_flowing_below_and_newtonian_above():
     g = newtonian(2.0)
     curve = reuss([g], [1.0], np.array([0.1, 1.0, 20.0, 40.0]), "up")

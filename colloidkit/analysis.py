@@ -30,13 +30,39 @@ class Boundary:
 
 def window_averages(a: Boundary, b: Boundary) -> dict[str, float]:
     """Time averages over [a.t, b.t] of the summary quantities (see SUMMARY_KEYS)."""
-    dt = b.t - a.t
-    dq = (b.q - a.q) / dt
+    return _averages(b.t - a.t, b.q - a.q, b.energy - a.energy)
+
+
+def bump_weights(n: int) -> np.ndarray:
+    """Weights exp(-1/(s(1-s))) at the cycle midpoints s = (k + 1/2)/n, normalised to mean 1."""
+    s = (np.arange(n) + 0.5) / n
+    w = np.exp(-1.0 / (s * (1.0 - s)))
+    return w / w.mean()
+
+
+def weighted_averages(boundaries: list[Boundary]) -> dict[str, float]:
+    """Weighted Birkhoff averages over the cycles between the first and last boundary.
+
+    Each cycle's integrals are weighted by ``bump_weights`` (a smooth window vanishing with all
+    derivatives at both ends). For quasi-periodic motion the weighted average converges to the
+    long-time mean faster than any power of the number of cycles once the window holds several
+    modulation periods, where the plain window average converges as 1/n (Das, Saiki, Sander &
+    Yorke, Nonlinearity 30, 2017); for chaotic motion it is no better than a plain average.
+    """
+    w = bump_weights(len(boundaries) - 1)
+    t = np.array([b.t for b in boundaries])
+    q = np.array([b.q for b in boundaries])
+    v = np.array([b.energy for b in boundaries])
+    return _averages(float(w @ np.diff(t)), w @ np.diff(q, axis=0), float(w @ np.diff(v)))
+
+
+def _averages(dt: float, dq_total: np.ndarray, d_energy: float) -> dict[str, float]:
+    dq = dq_total / dt
     rate = dq[_I["strain"]]
     tau = dq[_I["S12"]]
-    dW = b.q[_I["W"]] - a.q[_I["W"]]
-    dPhi = b.q[_I["Phi"]] - a.q[_I["Phi"]]
-    residual = dW - dPhi - (b.energy - a.energy)
+    dW = dq_total[_I["W"]]
+    dPhi = dq_total[_I["Phi"]]
+    residual = dW - dPhi - d_energy
     return {
         "shear_rate": rate,
         "shear_stress": tau,
@@ -96,25 +122,19 @@ def steady_state(boundaries: list[Boundary], blocks: int, tol: float, key: str,
     return None
 
 
-def batch_means(boundaries: list[Boundary], batches: int = 4
-                ) -> tuple[dict[str, float], dict[str, float], int]:
-    """Averages over the second half of the cycles and their batch-means standard error.
+def unsteady_averages(boundaries: list[Boundary]) -> tuple[dict[str, float], dict[str, float],
+                                                             int]:
+    """Weighted averages over the second half of a run that never met the steady criterion.
 
-    For a run that never met the steady criterion (quasi-periodic or slowly drifting motion):
-    the window is split into ``batches`` equal runs of whole cycles (fewer if too short).
-    Returns (averages, one-sigma uncertainty, cycles averaged).
+    For quasi-periodic, chaotic or slowly drifting motion: ``weighted_averages`` over the second
+    half of the cycles; the one-sigma uncertainty is its difference from the same average over
+    the last quarter (which converges more slowly, so the estimate errs high).
+    Returns (averages, uncertainty, cycles averaged).
     """
     ncycles = len(boundaries) - 1
-    start = ncycles // 2
-    n = ncycles - start
-    nb = max(1, min(batches, n))
-    step = n // nb
-    first = ncycles - nb * step
-    edges = [boundaries[first + i * step] for i in range(nb + 1)]
-    averages = window_averages(edges[0], edges[-1])
-    parts = [window_averages(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True)]
-    spread = {}
-    for k in SUMMARY_KEYS:
-        x = np.array([p[k] for p in parts])
-        spread[k] = float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else abs(averages[k])
-    return averages, spread, nb * step
+    half = boundaries[ncycles // 2:]
+    quarter = boundaries[ncycles - max((ncycles - ncycles // 2) // 2, 1):]
+    averages = weighted_averages(half)
+    check = weighted_averages(quarter)
+    spread = {k: float(abs(averages[k] - check[k])) for k in SUMMARY_KEYS}
+    return averages, spread, len(half) - 1

@@ -290,10 +290,9 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
         out["cycles"] = steady.multiplicity * steady.blocks
         out["period_multiplicity"] = steady.multiplicity
     elif flowing and len(boundaries) >= 3:
-        # not converged (flagged below): average the second half of the run, with the
-        # batch-means standard error of four batches as its uncertainty
-        from colloidkit.analysis import batch_means
-        averages, spread, ncyc = batch_means(boundaries)
+        # not converged (flagged below): weighted average of the second half of the run
+        from colloidkit.analysis import unsteady_averages
+        averages, spread, ncyc = unsteady_averages(boundaries)
         out.update(averages)
         out["uncertainty"] = spread
         out["cycles"] = ncyc

@@ -62,21 +62,41 @@ def test_anomaly_means_stress_falls_somewhere():
     assert not has_anomaly(rates, np.array([0.044, 0.062, 0.075]))
 
 
-def test_batch_means_of_an_unsteady_run_average_the_second_half():
-    from colloidkit.analysis import Boundary, batch_means
+def _quasi_periodic_boundaries(ncycles: int):
+    """Cycles of length 1 with tau(t) = 1 + 0.1 sin(t/2) + 0.05 sin(sqrt(2) t): mean 1."""
+    from colloidkit.analysis import Boundary
     from colloidkit.simulation import NQ
 
-    # stress integral of tau(t) = 1 + 0.1 sin(t / 5) with a cycle of length 1: q = t + ...
     bounds = []
-    for c in range(41):
+    for c in range(ncycles + 1):
         t = float(c)
         q = np.zeros(NQ)
         q[0] = t  # strain
-        q[4] = t - 0.5 * (np.cos(t / 5) - 1.0)  # S12 integral
+        q[4] = (t - 0.2 * (np.cos(t / 2) - 1.0)
+                - 0.05 / np.sqrt(2) * (np.cos(np.sqrt(2) * t) - 1.0))  # S12 integral
         q[9] = q[10] = t
         bounds.append(Boundary(t, q, 0.0))
-    avg, unc, ncyc = batch_means(bounds)
-    assert ncyc == 20
-    exact = 1 - 0.5 * (np.cos(40 / 5) - np.cos(20 / 5)) / 20
-    assert avg["shear_stress"] == pytest.approx(exact, rel=1e-12)
-    assert 0 < unc["shear_stress"] < 0.1
+    return bounds
+
+
+def test_weighted_average_of_quasi_periodic_cycles_beats_the_plain_window():
+    from colloidkit.analysis import weighted_averages, window_averages
+
+    errors = []
+    for n in (80, 160, 240):
+        bounds = _quasi_periodic_boundaries(n)
+        weighted = weighted_averages(bounds)["shear_stress"] - 1.0
+        plain = window_averages(bounds[0], bounds[-1])["shear_stress"] - 1.0
+        assert abs(weighted) < 0.1 * abs(plain)
+        errors.append(abs(weighted))
+    # faster than any power: each longer window gains far more than the plain 1/n
+    assert errors[1] < 0.1 * errors[0] and errors[2] < 0.1 * errors[1]
+
+
+def test_unsteady_averages_use_the_second_half_with_a_conservative_spread():
+    from colloidkit.analysis import unsteady_averages
+
+    avg, unc, ncyc = unsteady_averages(_quasi_periodic_boundaries(160))
+    assert ncyc == 80
+    err = abs(avg["shear_stress"] - 1.0)
+    assert err < 1e-3 and err <= unc["shear_stress"] < 0.05

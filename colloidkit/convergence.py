@@ -10,7 +10,9 @@ cutoff 6):
   fixed-window reference is their error alone, not a difference of averaging windows;
 * averaging knobs (``run.steady_tol``, ``run.cycles``) and all defaults together (the scene as
   configured) are compared with the long-window reference (``LONG_WINDOW`` times as many
-  cycles): their error includes the finite averaging window, the error a user gets.
+  cycles, integrator rtol 1e-8): their error includes the finite averaging window, the error a
+  user gets. Both references average the second half of their window with smooth weights
+  (``analysis.unsteady_averages``), accurate for quasi-periodic motion.
 
 For each setting: relative error of the time-averaged shear stress, viscosity, N1, N2; wall
 time; right-hand-side evaluations. Outputs: ``convergence.csv``, ``work_precision.png``
@@ -39,8 +41,10 @@ REFERENCE = {
 HYDRO_REFERENCE = {"hydrodynamics.ewald_tol": 1e-12}
 #: A steady tolerance no run meets: the run goes to max_cycles and averages its second half.
 NEVER_STEADY = 1e-14
-#: The long-window reference runs this many times the study's window.
+#: The long-window reference runs this many times the study's window, at a tolerance whose
+#: discretisation error (the fixed-window rows show it) is far below its averaging error.
 LONG_WINDOW = 4
+LONG_INTEGRATOR = {"integrator.rtol": 1e-8, "integrator.atol": 1e-11}
 DISCRETISATION_KNOBS: dict[str, list[Any]] = {
     "integrator.rtol": [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9],
     "integrator.kind": ["cash_karp", "dopri5", "radau", "lsoda"],
@@ -67,7 +71,7 @@ def settings(base: dict[str, Any], window: int = 60
         tight["hydrodynamics.lubrication_cutoff"] = 6.0
     fixed = apply_settings(base, {**tight, "run.steady_tol": NEVER_STEADY,
                                   "run.max_cycles": window})
-    long = apply_settings(base, {**tight, "run.steady_tol": NEVER_STEADY,
+    long = apply_settings(base, {**tight, **LONG_INTEGRATOR, "run.steady_tol": NEVER_STEADY,
                                  "run.max_cycles": LONG_WINDOW * window})
     out = [("reference", "fixed_window", "", fixed), ("reference", "long_window", "", long)]
     for knob, values in DISCRETISATION_KNOBS.items():

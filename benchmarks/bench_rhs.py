@@ -14,9 +14,9 @@ cutoff 4, Ewald tolerance 1e-8), in this process:
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
+from bench_resistance import per_call  # same timing loop; run from benchmarks/
 
 from colloidkit.config import parse_config
 from colloidkit.runner import build_scene
@@ -61,15 +61,6 @@ def unfused_instant(scene, lattice: np.ndarray) -> Instant:
     energy_rate = -float(np.sum(nxf * e))
     return Instant(rate, g, hyd - nxf, hyd, nxf, energy, dissipation + energy_rate,
                    dissipation, energy_rate)
-
-
-def per_call(fn, seconds: float = 1.0) -> float:
-    fn()
-    n, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        fn()
-        n += 1
-    return (time.perf_counter() - t0) / n
 
 
 def main() -> None:

@@ -113,17 +113,11 @@ def study(config_path: str | Path, out: Path, workers: int | None = None,
             row[f"error_{key}"] = (abs(a - b) / abs(b) if a is not None and b not in (None, 0)
                                    else None)
         rows.append(row)
-    rows[0]["error_shear_stress"] = _relative_sigma(summaries[0], "shear_stress")
-    rows[0]["error_viscosity"] = _relative_sigma(summaries[0], "viscosity")
+    for key in COMPARED:  # the fixed window against the long one: the averaging error of the
+        rows[0][f"error_{key}"] = None  # window, not a discretisation error; left out
     paths = {"table": _table(out, rows), "pareto": _pareto(out, rows),
              "plot": _plot(out, rows, config_path, window)}
     return paths
-
-
-def _relative_sigma(summary: dict, key: str) -> float | None:
-    """The fixed-window reference against the long one: its own averaging error."""
-    sigma, value = summary.get("uncertainty", {}).get(key), summary.get(key)
-    return None if sigma is None or not value else abs(sigma / value)
 
 
 def _table(out: Path, rows: list[dict]) -> Path:

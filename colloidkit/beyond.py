@@ -54,6 +54,8 @@ FULL_RATES = (3e-4, 6e-4, 1e-3, 1.25e-3, 1.6e-3, 2e-3, 2.5e-3, 3.2e-3, 4e-3, 5e-
 FCC1, FCC2 = 0.0, 30.0
 #: Shear-rate factor above which consecutive controlled-stress runs count as a jump.
 JUMP_FACTOR = 3.0
+#: The controlled-stress sweeps reach this multiple of the static yield stress.
+STRESS_TOP = 4.0
 #: |rate| floor of a lattice at rest (its rate is below the runner's rest threshold).
 REST_RATE = 1e-12
 
@@ -74,8 +76,12 @@ class Settings:
     mc_samples: int
 
 
-FULL = Settings(tuple(float(a) for a in range(-30, 31, 5)), FULL_RATES, STOKESIAN,
-                {"max_cycles": 150}, {"kind": "auto", "rtol": 1e-7, "atol": 1e-10}, 16, True, 4,
+#: Every 10 degrees, every 5 within 10 of +-30 and 27.5, 29 on both sides (the anomaly is at
+#: +-30 only on the 5-degree grid). Runs at general angles average over nominal cycles and go to
+#: run.max_cycles, which makes them the costly ones.
+FULL_ANGLES = (-30.0, -29.0, -27.5, -25.0, -20.0, -10.0, 0.0, 10.0, 20.0, 25.0, 27.5, 29.0, 30.0)
+FULL = Settings(FULL_ANGLES, FULL_RATES, STOKESIAN,
+                {"max_cycles": 150}, {"kind": "auto", "rtol": 1e-7, "atol": 1e-10}, 16, True, 8,
                 2e-3, 100)
 QUICK = Settings((-30.0, 0.0, 30.0), (1e-3, 1.5e-3, 3e-3, 0.1), {"kind": "far_field"},
                  {"max_cycles": 12, "cycles": 2, "steady_tol": 1e-2},
@@ -190,6 +196,19 @@ def orientations(results: list[dict], angles: tuple[float, ...]) -> list[Orienta
     return found
 
 
+def with_samples(o: Orientation, samples: list[dict]) -> Orientation:
+    """``o`` with extra runs (``rate``, ``stress``, ``stress_sigma``, ``steady``) merged in."""
+    if not samples:
+        return o
+    rates = np.concatenate([o.rates, [x["rate"] for x in samples]])
+    order = np.argsort(rates)
+    return Orientation(o.theta, rates[order],
+                       np.concatenate([o.stresses, [x["stress"] for x in samples]])[order],
+                       np.concatenate([o.sigmas, [x["stress_sigma"] for x in samples]])[order],
+                       np.concatenate([o.steady, [x["steady"] for x in samples]])[order],
+                       o.runs)
+
+
 def angular_ranges(thetas: list[float], flags: list[bool]) -> list[list[float]]:
     """Runs of consecutive grid angles where ``flags`` holds, as [first, last]."""
     ranges: list[list[float]] = []
@@ -240,8 +259,10 @@ def _ordering(cmp: pc.BoundComparison, mask: np.ndarray) -> dict[str, Any]:
             "max_ratio_reuss_over_voigt": float(ratio.max()) if ratio.size else None}
 
 
-def polycrystal(orients: list[Orientation], target: float, samples: int) -> dict[str, Any]:
-    """Voigt and Reuss curves and jumps of a random orientation; fcc1/fcc2 mixture fractions."""
+def polycrystal(orients: list[Orientation], target: float, samples: int,
+                fcc2_grid: Orientation | None = None) -> dict[str, Any]:
+    """Voigt and Reuss curves and jumps of a random orientation; fcc1/fcc2 mixture fractions
+    (also with ``fcc2_grid``, the fcc2 curve without its refinement runs, when given)."""
     use = [o for o in orients if o.rates.size >= 2]
     grains = [o.grain for o in use]
     sigmas = [o.sigmas for o in use]
@@ -267,36 +288,51 @@ def polycrystal(orients: list[Orientation], target: float, samples: int) -> dict
     checks = []
     if hi > lo:
         stresses = np.geomspace(lo, hi, 300)
+        curves = {}
         for sweep in ("up", "down"):
-            curve = pc.reuss(grains, weights, stresses, sweep)
+            curve = curves[sweep] = pc.reuss(grains, weights, stresses, sweep)
             cmp = pc.reuss_vs_voigt(grains, weights, curve)
             out[f"reuss_{sweep}"] = {"stress": stresses.tolist(), "rate": curve.rates.tolist(),
                                      "viscosity": curve.viscosities.tolist(),
                                      "extrapolated": curve.extrapolated.tolist()}
             checks.append({"sweep": sweep, **_ordering(cmp, np.ones(cmp.rates.shape, bool)),
                            "single_valued": _ordering(cmp, cmp.single_valued)})
+        both = ~curves["up"].extrapolated & ~curves["down"].extrapolated
+        ratio = np.where(both, curves["up"].viscosities / curves["down"].viscosities, np.nan)
+        if np.isfinite(ratio).any():
+            k = int(np.nanargmax(ratio))
+            out["reuss_branch_ratio"] = {"max": float(ratio[k]), "stress": float(stresses[k])}
     out["reuss_stress_range"] = [lo, hi]
     out["reuss_vs_voigt"] = checks
-    by_theta = {o.theta: (o.grain, o.sigmas) for o in use}
-    out["mixture"] = {}
+    by_theta = {o.theta: o for o in use}
     if FCC1 in by_theta and FCC2 in by_theta:
-        (g1, s1), (g2, s2) = by_theta[FCC1], by_theta[FCC2]
-        for bound in ("voigt", "reuss"):
-            res = pc.mixture_fraction(g1, g2, target, bound)
+        out["mixture"] = mixture(by_theta[FCC1], by_theta[FCC2], target, samples)
+        if fcc2_grid is not None and fcc2_grid.rates.size != by_theta[FCC2].rates.size:
+            out["mixture_grid_only"] = mixture(by_theta[FCC1], fcc2_grid, target, 0)
+    return out
 
-            def fraction(gs: list[pc.Grain], b: str = bound) -> float | None:
-                return pc.mixture_fraction(gs[0], gs[1], target, b).fraction
 
-            sigma = (_mc_sigma(fraction, [g1, g2], [s1, s2], max(samples // 4, 2))
-                     if res.fraction is not None else None)
-            out["mixture"][bound] = {
-                "target": target, "fraction": res.fraction, "fraction_sigma": sigma,
-                "reason": res.reason, "jump_range": list(res.ratio_range),
-                "monotonic": res.monotonic, "jump": _jump_dict(res.jump, None)}
-        j2 = g2.jump()
-        out["mixture"]["paper_recipe"] = {
-            "fraction": target / j2.ratio if j2 else None,
-            "note": "the paper's estimate: experimental jump / simulated fcc2 jump"}
+def mixture(fcc1: Orientation, fcc2: Orientation, target: float,
+            samples: int) -> dict[str, Any]:
+    """fcc2 fraction of an fcc1/fcc2 mixture whose jump is ``target``, under both bounds, and the
+    paper's recipe (target / fcc2's own jump); ``samples`` > 1: Monte-Carlo one sigma."""
+    g1, g2 = fcc1.grain, fcc2.grain
+    out: dict[str, Any] = {}
+    for bound in ("voigt", "reuss"):
+        res = pc.mixture_fraction(g1, g2, target, bound)
+
+        def fraction(gs: list[pc.Grain], b: str = bound) -> float | None:
+            return pc.mixture_fraction(gs[0], gs[1], target, b).fraction
+
+        sigma = (_mc_sigma(fraction, [g1, g2], [fcc1.sigmas, fcc2.sigmas], samples // 4)
+                 if res.fraction is not None and samples >= 8 else None)
+        out[bound] = {"target": target, "fraction": res.fraction, "fraction_sigma": sigma,
+                      "reason": res.reason, "jump_range": list(res.ratio_range),
+                      "monotonic": res.monotonic, "jump": _jump_dict(res.jump, None)}
+    j2 = g2.jump()
+    out["paper_recipe"] = {"fraction": target / j2.ratio if j2 else None, "fcc2_jump":
+                           j2.ratio if j2 else None,
+                           "note": "the paper's estimate: experimental jump / simulated fcc2 jump"}
     return out
 
 
@@ -408,13 +444,17 @@ def _bisect_task(cache: str, scene_data: dict, jump: dict[str, Any], lattice0: l
 def hysteresis(out: Path, s: Settings, orient30: Orientation, yield_data: dict[str, Any],
                workers: int | None) -> dict[str, Any]:
     """Controlled-stress sweeps of fcc2 up and down in stress, from half the grid's tau2* (or
-    of its lowest stress) to 1.3 tau_sy, and their jumps (the largest bisected)."""
+    of its lowest stress) to 1.3 tau_sy and on with the same steps to STRESS_TOP tau_sy, and
+    their jumps (the largest bisected)."""
     from colloidkit.sweep import local_pool
 
     jump30 = orient30.grain.jump() if orient30.rates.size >= 2 else None
     tau2 = jump30.tau2 if jump30 else float(orient30.stresses.min())
-    stresses = [float(x) for x in np.geomspace(0.5 * tau2, 1.3 * yield_data["yield_stress"],
-                                               s.stress_points)]
+    tau_sy = yield_data["yield_stress"]
+    grid = np.geomspace(0.5 * tau2, 1.3 * tau_sy, s.stress_points)
+    step = grid[1] / grid[0]  # the same steps on, up to STRESS_TOP tau_sy (the flowing branch)
+    extra = grid[-1] * step ** np.arange(1, 1 + int(math.log(STRESS_TOP / 1.3) / math.log(step)))
+    stresses = [float(x) for x in np.concatenate([grid, extra])]
     base = scene(s, FCC2, shear_stress=stresses[0])
     axes = {"flow.shear_stress": stresses}
     parallel = (workers or os.cpu_count() or 1) > 1
@@ -434,6 +474,11 @@ def hysteresis(out: Path, s: Settings, orient30: Orientation, yield_data: dict[s
                                            js[0], pre["final_lattice"], s.bisect_steps)
             for d, fut in tasks.items():
                 found[d][0]["bisection"] = fut.result()
+    up = {p["stress"]: p for p in sweeps["up"] if p["flowing"] and p["viscosity"]}
+    result["both_flowing"] = [
+        {"stress": p["stress"], "eta_up": up[p["stress"]]["viscosity"], "eta_down": p["viscosity"],
+         "sigma": math.hypot(up[p["stress"]]["viscosity_sigma"], p["viscosity_sigma"])}
+        for p in sweeps["down"] if p["flowing"] and p["viscosity"] and p["stress"] in up]
     for d in ("up", "down"):
         for p in sweeps[d]:
             p.pop("final_lattice")
@@ -481,7 +526,11 @@ def refine_fcc2(out: Path, s: Settings, orient30: Orientation) -> dict[str, Any]
                                     else float(orient30.sigmas[i]))
         found[f"rate{key}_bracket"] = [float(r[i - 1]), float(r[i + 1])]
     found.update(how="golden-section search in log(rate), 5% bracket", runs=len(done),
-                 wall_time_s=sum(d.get("wall_time_s") or 0.0 for d in done.values()))
+                 wall_time_s=sum(d.get("wall_time_s") or 0.0 for d in done.values()),
+                 samples=[{"rate": rate, "stress": d["shear_stress"],
+                           "stress_sigma": _sigma(d, "shear_stress"),
+                           "steady": bool(d.get("steady")), "config_hash": d.get("config_hash")}
+                          for rate, d in sorted(done.items()) if _usable(d)])
     found["jump"] = (found["tau1"] / found["rate1"]) / (found["tau2"] / found["rate2"])
     return found
 
@@ -506,24 +555,29 @@ def beyond(out: Path, quick: bool = False, workers: int | None = None,
     with local_pool(1) as side:
         ys_future = None if yield_cache.exists() else side.submit(_yield_task, yield_scene,
                                                                   s.yield_rel_tol)
+        if ys_future is not None:  # kept the moment it is known: a killed study resumes
+            ys_future.add_done_callback(lambda f: write_json(yield_cache, f.result()))
         results = _sweep(out, "orientation_map", scene(s, 0.0, shear_rate=s.rates[0]),
                          {"lattice.shear_angle": list(s.angles),
                           "flow.shear_rate": list(s.rates)}, workers)
         if ys_future is not None:
-            write_json(yield_cache, ys_future.result())
+            write_json(yield_cache, ys_future.result())  # (the callback may still be writing)
     yield_data = json.loads(yield_cache.read_text())
     orients = orientations(results, s.angles)
     by_theta = {o.theta: o for o in orients}
     say(f"map done ({len(results)} runs, {time.perf_counter() - t_wall:.0f} s); "
-        f"tau_sy(fcc2) = {yield_data['yield_stress']:.4g}; polycrystal bounds")
-    text = paper_tables()["text"]["fcc2_viscosity_ratio_at_extrema"]
-    poly = polycrystal(orients, float(text["experiment_Chen_1994a"]), s.mc_samples)
+        f"tau_sy(fcc2) = {yield_data['yield_stress']:.4g}")
     say("hysteresis: controlled-stress sweeps up and down"
         + (", fcc2 extrema refined beside them" if s.refine_extrema else ""))
     with ThreadPoolExecutor(1) as background:  # in this process, beside the sweeps' workers
         refining = background.submit(refine_fcc2, out, s, by_theta[FCC2])
         hyst = hysteresis(out, s, by_theta[FCC2], yield_data, workers)
         refined = refining.result()
+    say("polycrystal bounds (the fcc2 curve with its refinement runs)")
+    text = paper_tables()["text"]["fcc2_viscosity_ratio_at_extrema"]
+    fcc2 = with_samples(by_theta[FCC2], refined.get("samples", []))
+    poly = polycrystal([fcc2 if o.theta == FCC2 else o for o in orients],
+                       float(text["experiment_Chen_1994a"]), s.mc_samples, by_theta[FCC2])
     children = os.times()
     cpu = time.process_time() - t_cpu + children.children_user + children.children_system
     data = {
@@ -576,15 +630,13 @@ def _paper_values() -> dict[str, Any]:
 
 # ----------------------------------------------------------------------------- figures ---
 
-def _edges(values: np.ndarray, log: bool) -> np.ndarray:
-    """Cell edges half-way (geometrically if ``log``) between sorted centres."""
-    v = np.log(values) if log else np.asarray(values, float)
+def _log_edges(values: np.ndarray) -> np.ndarray:
+    """Cell edges geometrically half-way between sorted positive centres."""
+    v = np.log(values)
     if v.size == 1:
-        e = np.array([v[0] - 0.5, v[0] + 0.5])
-    else:
-        mid = 0.5 * (v[1:] + v[:-1])
-        e = np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
-    return np.exp(e) if log else e
+        return np.exp(v[0] + np.array([-0.5, 0.5]))
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.exp(np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]]))
 
 
 def _cost(data: dict[str, Any]) -> str:
@@ -621,22 +673,25 @@ def map_figure(data: dict[str, Any]) -> Any:
                f"{len(unsteady)} not steady after run.max_cycles (x: averages of the second half, "
                f"batch-means error). 1 sigma of the stress {_rel_sigma_span(runs)} relative. "
                "Triangles: stress maximum (up) and minimum (down) on the grid. Angles other than "
-               "0 and +-30 average over nominal cycles (period_exact false). " + _cost(data))
+               "0 and +-30 average over nominal cycles (period_exact false). Rows are the computed "
+               "angles, equally high whatever their spacing. " + _cost(data))
     fig, (ax,) = new_figure("Viscosity over shear angle and rate, fcc (111) layers, phi = 0.33, "
                             "kappa = 2", caption, size=(7.4, 5.0))
-    mesh = ax.pcolormesh(_edges(rates, True), _edges(thetas, False), grid, cmap="viridis",
-                         shading="flat")
+    row = {t: i for i, t in enumerate(thetas)}  # one row per computed angle, equal heights
+    mesh = ax.pcolormesh(_log_edges(rates), np.arange(thetas.size + 1) - 0.5, grid,
+                         cmap="viridis", shading="flat")
     fig.colorbar(mesh, ax=ax, label=r"$\log_{10}\,\eta$  [$\eta_s$]")
     for o in data["orientations"]:
         if o.get("rate1") is not None:
-            ax.plot(o["rate1"], o["theta"], "^", color="w", mec="k", ms=7)
-            ax.plot(o["rate2"], o["theta"], "v", color="w", mec="k", ms=7)
+            ax.plot(o["rate1"], row[o["theta"]], "^", color="w", mec="k", ms=7)
+            ax.plot(o["rate2"], row[o["theta"]], "v", color="w", mec="k", ms=7)
     if unsteady:
-        ax.plot([r["rate"] for r in unsteady], [r["theta"] for r in unsteady], "x", color="w",
+        ax.plot([r["rate"] for r in unsteady], [row[r["theta"]] for r in unsteady], "x", color="w",
                 ms=4, mew=0.8)
     ax.set_xscale("log")
     ax.set_xlabel(r"shear rate $\dot\gamma$")
-    ax.set_ylabel(r"$\theta$ [deg]  (0 fcc1, 30 fcc2, -30 fcc2 backwards)")
+    ax.set_yticks(range(thetas.size), [f"{t:g}" for t in thetas])
+    ax.set_ylabel(r"$\theta$ [deg], one row per angle  (0 fcc1, 30 fcc2, -30 fcc2 backwards)")
     log_ticks(ax)
     return Plot("orientation_map", fig, _map_table(data))
 
@@ -686,7 +741,7 @@ def curves_figure(data: dict[str, Any]) -> Any:
 
 def critical_figure(data: dict[str, Any]) -> Any:
     """Critical stresses and the viscosity jump vs theta, paper values at fcc2 (Plot)."""
-    from colloidkit.plots import Plot, new_figure
+    from colloidkit.plots import Plot, log_ticks, new_figure
 
     rows = data["orientations"]
     paper = data["paper"]
@@ -719,6 +774,11 @@ def critical_figure(data: dict[str, Any]) -> Any:
     ax.set_ylabel(r"stress  [$3\epsilon\psi^2/a^2$]")
     ax.legend(fontsize=6.5)
     bx.plot(theta, col("jump"), "o-", label=r"$\eta_1^*/\eta_2^*$ (this model)")
+    flat = [o["theta"] for o in rows if not o["anomaly"]]
+    bx.plot(flat, [1.0] * len(flat), "o", mfc="none", mec="tab:blue", ms=5,
+            label="no stress maximum (no jump)")
+    if ref.get("runs"):
+        bx.plot([FCC2], [ref["jump"]], "*", color="tab:red", ms=9, label="refined fcc2")
     jump = paper["jump"]
     bx.axhline(jump["experiment_Chen_1994a"], color="0.5", ls="--", label="experiment (Chen)")
     bx.plot([FCC2], [jump["eta1_over_eta2"]], "o", mfc="none", mec="0.5", ms=8,
@@ -727,6 +787,8 @@ def critical_figure(data: dict[str, Any]) -> Any:
     bx.set_xlabel(r"$\theta$ [deg]")
     bx.set_ylabel("viscosity jump")
     bx.legend(fontsize=6.5)
+    for a in axes:
+        log_ticks(a)
     table = {k: col(k).tolist() for k in ("theta", "tau1", "tau1_sigma", "rate1", "tau2",
                                           "tau2_sigma", "rate2", "jump", "eta0", "eta_inf")}
     return Plot("critical_stresses", fig, table)
@@ -811,8 +873,8 @@ def hysteresis_figure(data: dict[str, Any]) -> Any:
     points = [p for d in ("up", "down") for p in hyst[d]["points"]]
     rest = sum(not p["flowing"] for p in points)
     caption = (f"Controlled stress, fcc2, each run from the previous run's final lattice; "
-               f"{rest} runs at rest (x on the top edge: no flow). Error bars 1 sigma. Grey: the "
-               "controlled-rate fcc2 curve of the map; dotted: its tau1*, tau2* "
+               f"{rest} runs at rest (x at the top, up above down: no flow). Error bars 1 sigma. "
+               "Grey: the controlled-rate fcc2 curve of the map; dotted: its tau1*, tau2* "
                f"({ref.get('how', 'grid')}); dash-dot: tau_sy = {ys['yield_stress']:.4g} +- "
                f"{ys['half_width']:.1g} (bisection, {ys['runs']} runs). Coloured bands: the jump "
                "brackets (bisection where done). " + _cost(data))
@@ -830,8 +892,8 @@ def hysteresis_figure(data: dict[str, Any]) -> Any:
                     ms=6, lw=1.2, label=f"stress {d}")
         for p in pts:
             if not p["flowing"]:
-                ax.plot(p["stress"], 1.0, "x", color=color, ms=7, mew=1.5, clip_on=False,
-                        transform=ax.get_xaxis_transform())
+                ax.plot(p["stress"], 1.0 if d == "up" else 0.965, "x", color=color, ms=7,
+                        mew=1.5, clip_on=False, transform=ax.get_xaxis_transform())
             table["sweep"].append(d)
             for k in ("stress", "rate", "rate_sigma", "viscosity", "viscosity_sigma", "flowing",
                       "steady", "config_hash"):
@@ -900,7 +962,7 @@ def _hyst_line(d: str, j: dict | None, ref: dict, ys: dict) -> str:
     how = (f"bisection, {len(j['bisection']['trials'])} runs" if "bisection" in j
            else "sweep bracket")
     near = {"tau1*": ref.get("tau1"), "tau2*": ref.get("tau2"), "tau_sy": ys["yield_stress"]}
-    rel = ", ".join(f"{stress / v - 1:+.0%} vs {k}" for k, v in near.items() if v)
+    rel = ", ".join(f"{stress / v - 1:+.1%} vs {k}" for k, v in near.items() if v)
     return f"| {d} | {_pm(stress, half)} ({how}) | {kind} | {rel} |"
 
 
@@ -934,11 +996,15 @@ def write_report(out: Path, data: dict[str, Any], figure_paths: list[Path]) -> P
             f"{_f(o.get('rate2'))} | {_f(o.get('jump'))} | {o['unsteady_points']} / "
             f"{o['points']} |")
     ranges = data["anomaly_ranges"]
-    step = np.diff(sorted(o["theta"] for o in data["orientations"]))
+    thetas = sorted(o["theta"] for o in data["orientations"])
+
+    def edges(a: float, b: float) -> str:
+        out = [t for t in thetas if t < a][-1:] + [t for t in thetas if t > b][:1]
+        return ", ".join(f"{t:g}" for t in out) or "none"
+
     lines += ["", "Stress falls somewhere (anomaly) for θ in "
-              + (", ".join(f"[{a:g}, {b:g}]" for a, b in ranges) if ranges else "none of the grid")
-              + (f" (grid step {step.min():g}°: each edge is uncertain by one step)."
-                 if step.size else "."), ""]
+              + ("; ".join(f"[{a:g}, {b:g}] (nearest grid angles without it: {edges(a, b)})"
+                           for a, b in ranges) if ranges else "none of the grid") + ".", ""]
     ref = data["fcc2_extrema"]
     p2 = paper["fcc2"]
     lines += ["fcc2 (θ = 30) extrema " + f"({ref.get('how', '—')}, {ref.get('runs', 0)} extra runs)"
@@ -962,19 +1028,29 @@ def write_report(out: Path, data: dict[str, Any], figure_paths: list[Path]) -> P
                      f"η_R/η_V {_f(c['max_ratio_reuss_over_voigt'])}); where every grain is "
                      f"single-valued and rising: {sv['reuss_le_voigt']} of {sv['points']} "
                      f"(largest {_f(sv['max_ratio_reuss_over_voigt'])}).")
-    mix = poly["mixture"]
+    if "reuss_branch_ratio" in poly:
+        b = poly["reuss_branch_ratio"]
+        lines.append(f"- Reuss, at one stress: the up branch is at most {_f(b['max'])} times as "
+                     f"viscous as the down branch (at τ = {_f(b['stress'])}): the size of the "
+                     "jump an equal-stress polycrystal shows.")
+    frac = paper.get("fcc2_fraction") or {}
     lines += ["", f"fcc1/fcc2 mixture whose jump equals the experimental "
-              f"{paper['jump']['experiment_Chen_1994a']}:", "",
-              "| bound | fcc2 fraction | jump at f → 0+ … 1 | note |", "|---|---|---|---|"]
-    for bound in ("voigt", "reuss"):
-        m = mix.get(bound)
-        if m:
-            lines.append(f"| {bound} | {_pm(m['fraction'], m['fraction_sigma'])} | "
+              f"{paper['jump']['experiment_Chen_1994a']} (fcc1: θ = 0, fcc2: θ = 30):", "",
+              "| fcc2 curve | bound | fcc2 fraction | jump at f → 0+ … 1 | note |",
+              "|---|---|---|---|---|"]
+    for key, name in (("mixture", "grid + refinement runs"), ("mixture_grid_only", "grid only")):
+        mix = poly.get(key)
+        if not mix:
+            continue
+        for bound in ("voigt", "reuss"):
+            m = mix[bound]
+            lines.append(f"| {name} | {bound} | {_pm(m['fraction'], m['fraction_sigma'])} | "
                          f"{_f(m['jump_range'][0])} … {_f(m['jump_range'][1])} | {m['reason']} |")
-    if "paper_recipe" in mix:
-        frac = paper.get("fcc2_fraction") or {}
-        lines.append(f"| paper's recipe (jump ratio) | {_f(mix['paper_recipe']['fraction'])} | | "
-                     f"paper: {frac.get('text', '—')} ({frac.get('from', '')}) |")
+        r = mix["paper_recipe"]
+        lines.append(f"| {name} | paper's recipe ({_f(mix['voigt']['target'])} / fcc2 jump "
+                     f"{_f(r['fcc2_jump'])}) | "
+                     f"{_f(r['fraction'])} | | paper: {frac.get('text', '—')} "
+                     f"({frac.get('from', '')}) |")
     hyst = data["hysteresis"]
     ys = data["yield_stress"]
     lines += ["", "## 3. Hysteresis of fcc2 under controlled stress", "",
@@ -986,6 +1062,10 @@ def write_report(out: Path, data: dict[str, Any], figure_paths: list[Path]) -> P
               "|---|---|---|---|",
               _hyst_line("up", hyst["up"]["jump"], ref, ys),
               _hyst_line("down", hyst["down"]["jump"], ref, ys), ""]
+    for b in hyst.get("both_flowing", []):
+        lines.append(f"- τ = {_f(b['stress'])}, flowing in both sweeps: η up {_f(b['eta_up'])}, "
+                     f"down {_f(b['eta_down'])} (difference "
+                     f"{abs(b['eta_up'] - b['eta_down']) / max(b['sigma'], 1e-300):.3g} sigma).")
     for d in ("up", "down"):
         lines.append(f"- {d}: " + "; ".join(
             f"{_f(p['stress'], 3)} → " + (f"η {_f(p['viscosity'], 3)}" if p["flowing"]

@@ -16,12 +16,15 @@ neighbour, clipped to [-30, 30]) over 60: the trapezoid rule on an even grid wit
 Voigt (equal rate): every grain shears at the same rate, tau_V(rate) = sum_i w_i tau_i(rate).
 
 Reuss (equal stress): every grain carries the same stress, rate_R(tau) = sum_i w_i rate_i(tau).
-To invert a grain whose stress falls somewhere (the fcc2 anomaly) its curve is split into a
-*low* branch (the rising run of samples from the lowest rate to the first stress maximum tau1*)
-and a *high* branch (the rising run that ends at the highest rate, from the last minimum tau2*);
-the falling part between them is never used (it is unstable at imposed stress). Up-sweep: a grain
-is on its low branch up to its tau1*, then on its high branch; down-sweep: on its high branch down
-to its tau2*, then on its low branch. A monotone grain's two branches are its whole curve.
+A grain's stress at a rate and its rate at a stress come from its one interpolant (the latter
+by bisection). To invert a grain whose stress falls somewhere (the fcc2 anomaly) its curve is
+split at tau1*, tau2*: the two samples, tau1* at the lower rate, across which the stress falls
+by the largest factor (its maximum and the minimum after it). The *low* branch runs from the
+lowest rate to tau1*, the *high* branch from tau2* to the highest rate; samples that would make a
+branch fall (jitter near a flat top) are left out of it, and the falling part between the
+branches is never used (it is unstable at imposed stress). Up-sweep: a grain is on its low branch
+up to its tau1*, then on its high branch; down-sweep: on its high branch down to its tau2*, then
+on its low branch. A monotone grain's two branches are its whole curve.
 Outside a branch's sampled stresses (such points are flagged ``extrapolated``):
 
 - below its lowest sampled stress the grain is taken as NOT FLOWING (rate 0). Its true rate there
@@ -30,7 +33,7 @@ Outside a branch's sampled stresses (such points are flagged ``extrapolated``):
   sample (every computed curve ends on its eta_inf plateau).
 
 Viscosity jump (paper Sec. IV F): eta1*/eta2*, the viscosities at the stress maximum and at the
-minimum. Curves with several falls use the first maximum and the last minimum.
+minimum (the largest fall, as above).
 
 - a grain, or the Voigt curve: the extrema of the (interpolated) tau(rate);
 - Reuss: every grain on its low branch is possible up to tau1* = the smallest tau1* of the
@@ -67,6 +70,8 @@ DISTINCT_RANGE = (-30.0, 30.0)
 #: Samples per interpolated curve when its extrema are searched; smallest fraction in a mixture.
 SEARCH_SAMPLES = 2001
 F_MIN = 1e-9
+#: Bisection steps of rate(tau) in log(rate): 2^-60 of a branch's log range.
+BISECTIONS = 60
 
 Sweep = Literal["up", "down"]
 Bound = Literal["voigt", "reuss"]
@@ -121,16 +126,13 @@ def voigt(stresses: np.ndarray, weights: Sequence[float]) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class Branch:
-    """A strictly rising piece of a flow curve, inverted as rate(tau) by log-log PCHIP."""
+    """A strictly rising piece of a flow curve. rate(tau) inverts the grain's own interpolant
+    ``log_stress`` (log tau of log rate, monotone on the branch) by bisection, so the equal-rate
+    and equal-stress bounds read one and the same curve per grain."""
 
     rates: np.ndarray
     stresses: np.ndarray
-
-    @cached_property
-    def _inverse(self) -> PchipInterpolator | None:
-        if self.rates.size < 2:
-            return None
-        return PchipInterpolator(np.log(self.stresses), np.log(self.rates), extrapolate=False)
+    log_stress: PchipInterpolator
 
     def rate_at(self, tau: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """(rate, extrapolated) at stresses ``tau``: below the branch rate 0 (not flowing),
@@ -139,10 +141,19 @@ class Branch:
         lo, hi = self.stresses[0], self.stresses[-1]
         rate = np.where(t < lo, 0.0, t * self.rates[-1] / hi)
         inside = (t >= lo) & (t <= hi)
-        if self._inverse is not None:
-            rate[inside] = np.exp(self._inverse(np.log(t[inside])))
-        else:
-            rate[inside] = self.rates[0]
+        target = np.log(t[inside])
+        a = np.full(target.shape, math.log(self.rates[0]))
+        b = np.full(target.shape, math.log(self.rates[-1]))
+        for _ in range(BISECTIONS if self.rates.size > 1 else 0):
+            mid = 0.5 * (a + b)
+            below = self.log_stress(mid) < target
+            a, b = np.where(below, mid, a), np.where(below, b, mid)
+        found = np.exp(0.5 * (a + b))
+        # at a sample (the extremum above all, where the curve is flat) its own rate, exactly
+        hit = np.searchsorted(self.stresses, t[inside]).clip(0, self.stresses.size - 1)
+        exact = self.stresses[hit] == t[inside]
+        found[exact] = self.rates[hit[exact]]
+        rate[inside] = found
         return rate, ~inside
 
 
@@ -170,19 +181,19 @@ class Jump:
         return self.eta1 / self.eta2
 
 
-def _outer_extrema(y: np.ndarray) -> tuple[int, int] | None:
-    """(end of the rising run from the start, start of the rising run to the end), or None when
-    ``y`` rises throughout."""
-    n = len(y)
-    i = 0
-    while i + 1 < n and y[i + 1] > y[i]:
-        i += 1
-    if i == n - 1:
-        return None
-    j = n - 1
-    while j > 0 and y[j - 1] < y[j]:
-        j -= 1
-    return i, j
+def largest_fall(y: np.ndarray) -> tuple[int, int] | None:
+    """(i, j), i < j, across which the positive ``y`` falls by the largest factor: a maximum
+    (the first of equals) and the minimum after it (the last of equals); None if it never falls.
+    """
+    log_y = np.log(np.asarray(y, float))
+    best, pair, top = 0.0, None, 0
+    for j in range(1, log_y.size):
+        if log_y[j - 1] > log_y[top]:
+            top = j - 1  # the highest sample before j
+        fall = log_y[top] - log_y[j]
+        if fall > 0.0 and fall >= best:
+            best, pair = fall, (top, j)
+    return pair
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,22 +227,25 @@ class Grain:
     @cached_property
     def branches(self) -> tuple[Branch, Branch]:
         """(low, high) branches (see the module docstring); the same curve twice if monotone."""
-        ext = _outer_extrema(self.stresses)
+        ext = largest_fall(self.stresses)
         if ext is None:
-            whole = Branch(self.rates, self.stresses)
+            whole = Branch(self.rates, self.stresses, self._forward)
             return whole, whole
         i, j = ext
-        return (Branch(self.rates[:i + 1], self.stresses[:i + 1]),
-                Branch(self.rates[j:], self.stresses[j:]))
+        t = self.stresses
+        low = [k for k in range(i + 1) if k == 0 or t[k] > t[:k].max()]
+        high = [k for k in range(j, t.size) if k == t.size - 1 or t[k] < t[k + 1:].min()]
+        return (Branch(self.rates[low], t[low], self._forward),
+                Branch(self.rates[high], t[high], self._forward))
 
     @property
     def anomalous(self) -> bool:
         """True when the stress falls somewhere as the rate rises."""
-        return _outer_extrema(self.stresses) is not None
+        return largest_fall(self.stresses) is not None
 
     def jump(self) -> Jump | None:
         """The grain's own stress extrema and eta1*/eta2*; None for a monotone curve."""
-        ext = _outer_extrema(self.stresses)
+        ext = largest_fall(self.stresses)
         if ext is None:
             return None
         i, j = ext
@@ -266,8 +280,7 @@ def voigt_jump(grains: Sequence[Grain], weights: Sequence[float]) -> Jump | None
         return np.log(sum(wi * g.stress(np.exp(x)) for wi, g in used))
 
     x = np.linspace(lo, hi, SEARCH_SAMPLES)
-    y = log_tau(x)
-    ext = _outer_extrema(y)
+    ext = largest_fall(np.exp(log_tau(x)))
     if ext is None:
         return None
     i, j = ext

@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from colloidkit import polycrystal as pc
-from colloidkit.beyond import QUICK, beyond
+from colloidkit.beyond import QUICK, STRESS_TOP, beyond
 from colloidkit.cli import cli
 
 FIGURES = ("orientation_map", "flow_curves", "critical_stresses", "polycrystal", "hysteresis")
@@ -93,8 +93,8 @@ def test_quick_hysteresis_sweeps_in_order_from_rest_to_flow(quick):
     up = [p["stress"] for p in hyst["up"]["points"]]
     down = [p["stress"] for p in hyst["down"]["points"]]
     assert up == sorted(up) and down == sorted(down, reverse=True)
-    assert len(up) == QUICK.stress_points
-    assert up[-1] > ys["yield_stress"]
+    assert len(up) >= QUICK.stress_points
+    assert ys["yield_stress"] < up[-1] <= STRESS_TOP * ys["yield_stress"]
     assert hyst["up"]["points"][-1]["flowing"]  # above the static yield stress it flows
     for d in ("up", "down"):
         j = hyst[d]["jump"]

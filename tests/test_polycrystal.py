@@ -109,6 +109,16 @@ def test_jump_of_an_n_shaped_curve_is_the_viscosity_ratio_at_its_extrema():
     assert coarse.jump().ratio == pytest.approx(exact, rel=0.1)
 
 
+def test_extrema_are_the_largest_fall_so_jitter_on_a_flat_top_is_skipped():
+    rates = np.array([1.0, 2.0, 2.2, 2.4, 2.6, 4.0, 5.0, 6.0, 10.0])
+    taus = np.array([1.0, 2.00, 1.99, 2.05, 2.02, 0.5, 0.52, 0.51, 2.0])
+    g = Grain.from_samples(rates, taus)
+    j = g.jump()  # not the first local maximum (2.00 at rate 2) nor the last minimum (0.51)
+    assert (j.rate1, j.tau1, j.rate2, j.tau2) == (2.4, 2.05, 4.0, 0.5)
+    low, high = g.branches
+    assert low.rates.tolist() == [1.0, 2.0, 2.4] and high.rates.tolist() == [4.0, 6.0, 10.0]
+
+
 def test_reuss_sweeps_take_the_low_branch_up_and_the_high_branch_down():
     g = n_grain()
     tau1, tau2 = n_curve(R1), n_curve(R2)

@@ -76,9 +76,6 @@ REDUCED_LABELS = dict(zip(REDUCED_KEYS, ("τ_sy/G0", "τ1*/G0", "γ̇1*η∞/G0"
 FIGURE_RATES = {"bcc": (1e-3, 1.0), "fcc1": (1e-3, 1.0), "fcc2": (1e-3, 1e-2, 1.0)}
 TRAJECTORY_FIG = {"bcc": "Fig. 5", "fcc1": "Fig. 6", "fcc2": "Fig. 7"}
 COLLAPSE_FIG = {"bcc": "Fig. 8", "fcc1": "Fig. 9", "fcc2": "Fig. 10"}
-#: A controlled-stress curve "jumps" where d ln(rate) / d ln(stress) exceeds this: the rate
-#: doubling within a 10% stress step (1: Newtonian).
-JUMP_SLOPE = math.log(2.0) / math.log(1.1)
 
 
 @dataclass
@@ -432,11 +429,7 @@ def _rate_curve_rows(report: Report, kind: str, results: list[dict]) -> Critical
         c = fcc2_critical(results)
         _critical_rows(report, "fcc2 0.33/2", c, row, "midpoint refinement around the extrema")
         if c.rate2 is not None and eta_inf:
-            above = eta[r >= 2.0 * c.rate2]
-            if len(above):
-                report.add("fcc2 Newtonian above 2 rate2*: max |eta/eta_inf - 1|",
-                           float(np.max(np.abs(above / eta_inf - 1.0))), None, None,
-                           f"{len(above)} rates; the paper: Newtonian above rate2*")
+            _fcc2_text_rows(report, r, tau, eta, eta_inf, c)
         return c
     c = thinning_critical(results)
     if c.eta0 is not None:
@@ -445,6 +438,28 @@ def _rate_curve_rows(report: Report, kind: str, results: list[dict]) -> Critical
                    paper_tables()["text"]["controlled_rate_bcc_fcc1"]["eta0_over_eta_inf"][kind])
         _critical_rows(report, f"{kind} 0.33/2", c, row, "10% / 90% of the viscosity drop")
     return c
+
+
+def _fcc2_text_rows(report: Report, r: np.ndarray, tau: np.ndarray, eta: np.ndarray,
+                    eta_inf: float, c: Critical) -> None:
+    """The text's statements on the fcc2 curve: tau ~ rate^0.5 below rate1*, the viscosity
+    ratio at the extrema, Newtonian above rate2*."""
+    text = paper_tables()["text"]
+    low = r <= 0.5 * c.rate1
+    if low.sum() >= 2:
+        slope = float(np.polyfit(np.log(r[low]), np.log(tau[low]), 1)[0])
+        report.add("fcc2 d ln(tau)/d ln(rate) below rate1*/2", slope, 0.5, None,
+                   f"least squares over {int(low.sum())} rates; text: "
+                   f"'{text['controlled_rate_fcc2']['stress_vs_rate_low']}'")
+    ratio = (c.tau1 / c.rate1) / (c.tau2 / c.rate2)
+    report.add("fcc2 eta1*/eta2* (viscosity at the stress max / at the min)", ratio,
+               text["fcc2_viscosity_ratio_at_extrema"]["eta1_over_eta2"], None,
+               "grid points of the extrema")
+    above = eta[r >= 2.0 * c.rate2]
+    if len(above):
+        report.add("fcc2 Newtonian above 2 rate2*: max |eta/eta_inf - 1|",
+                   float(np.max(np.abs(above / eta_inf - 1.0))), None, None,
+                   f"{len(above)} rates up to {r[-1]:.3g}; the paper: Newtonian above rate2*")
 
 
 def _critical_rows(report: Report, tag: str, c: Critical, row: dict, how: str) -> None:
@@ -483,8 +498,8 @@ def _table_i(report: Report, results: dict[str, list[dict]]) -> None:
 def _stress_curves(report: Report, results: dict[str, list[dict]],
                    rate_results: dict[str, list[dict]], tau_sy: dict[str, float]) -> None:
     """Controlled-stress curves: eta at each stress; the high-stress eta against Table II's
-    eta_inf; the stress range of shear thinning; the steepest d ln(rate) / d ln(stress) above
-    the onset of flow (a jump where it exceeds JUMP_SLOPE); agreement with controlled rate."""
+    eta_inf; the stress range of shear thinning; whether d ln(rate) / d ln(stress) steepens
+    again above the onset of flow (a jump); agreement with the controlled-rate curve."""
     lines = ["### Controlled-stress curves (Fig. 4, closed symbols)", "",
              "slope = d ln γ̇ / d ln τ from the previous flowing stress; τ_rate = the "
              "controlled-rate curve's stress at this γ̇ (log-log interpolated).", "",
@@ -525,13 +540,12 @@ def _stress_curves(report: Report, results: dict[str, list[dict]],
                    10 ** 0.5, None, "first stress with eta within 10% of the highest stress's; "
                    "paper text: thins over half an order of magnitude of stress")
         slopes = np.diff(np.log(rate)) / np.diff(np.log(tau))
-        k = 1 + int(np.argmax(slopes[1:]))
-        jump = "JUMP" if slopes[k] > JUMP_SLOPE else "no jump"
-        report.add(f"stress curve {kind}: max d ln(rate)/d ln(tau) above onset",
-                   float(slopes[k]), None, None,
-                   f"{jump} (rule: > {JUMP_SLOPE:.2g}, the rate doubling in a 10% stress step); "
-                   f"tau {tau[k]:.4g} -> {tau[k + 1]:.4g}, rate {rate[k]:.3g} -> "
-                   f"{rate[k + 1]:.3g}; the onset step from the first flowing stress excluded")
+        steepens = [k for k in range(1, len(slopes)) if slopes[k] > slopes[k - 1]]
+        report.add(f"stress curve {kind}: slope steepens again above the onset",
+                   float(bool(steepens)), None, None,
+                   "1 = a jump: d ln(rate)/d ln(tau) rises again between successive stresses; "
+                   "0 = it falls monotonically from the onset of flow to 1 (Newtonian); slopes "
+                   + ", ".join(f"{x:.3g}" for x in slopes))
     report.tables.append("\n".join(lines))
 
 
@@ -599,6 +613,12 @@ def ablation(report: Report, out: Path, quick: bool, workers: int | None) -> Non
                    0.0 if kind == "dilute" else 1.0, None,
                    "1 = stress falls somewhere as the rate rises, 0 = monotonic; rates "
                    + ", ".join(f"{x:.3g}" for x in r))
+        if len(r) >= 2:
+            k = int(np.argmin(np.diff(np.log(tau))))
+            if tau[k + 1] < tau[k]:
+                report.add(f"Fig. 11 {kind}: largest stress drop, tau after / before",
+                           float(tau[k + 1] / tau[k]), None, None,
+                           f"between rates {r[k]:.3g} and {r[k + 1]:.3g}")
     _sweep_figures(report, out / "fig11", "fcc2, no_normal, three hydrodynamics models",
                    {"hydrodynamics": "Fig. 11"})
 

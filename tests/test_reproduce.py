@@ -12,6 +12,8 @@ from colloidkit.reproduce import (
     REDUCED_KEYS,
     Critical,
     Curve,
+    Report,
+    _fcc2_text_rows,
     fcc2_critical,
     paper_reduced,
     reduced_values,
@@ -57,6 +59,19 @@ def test_fcc2_critical_reads_extrema_brackets_and_plateau():
     assert c.rate1_halfwidth == pytest.approx((rates[2] - rates[0]) / 2)
     assert c.eta_inf == pytest.approx(2.2) and c.tau1_sigma == 1e-4
     assert fcc2_critical(_results(rates, np.sort(tau))).tau1 is None
+
+
+def test_fcc2_text_rows_read_exponent_ratio_and_newtonian_tail():
+    r = np.geomspace(1e-4, 1.0, 9)
+    tau = np.where(r < 2e-3, 1.3 * np.sqrt(r), 2.25 * r)  # tau ~ rate^0.5, then Newtonian
+    c = fcc2_critical(_results(r, tau))
+    report = Report()
+    _fcc2_text_rows(report, r, tau, tau / r, 2.25, c)
+    rows = {x.name: x.computed for x in report.rows}
+    assert rows["fcc2 d ln(tau)/d ln(rate) below rate1*/2"] == pytest.approx(0.5)
+    assert rows["fcc2 eta1*/eta2* (viscosity at the stress max / at the min)"] == pytest.approx(
+        (c.tau1 / c.rate1) / 2.25)
+    assert rows["fcc2 Newtonian above 2 rate2*: max |eta/eta_inf - 1|"] == pytest.approx(0.0)
 
 
 def test_thinning_critical_interpolates_start_and_end():

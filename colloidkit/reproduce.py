@@ -57,10 +57,6 @@ QUICK_STRESS_FACTORS = {"fcc2": (1.5, 10.0)}
 #: Scaled rate grids (gamma_dot eta_hf / G0: low, high, points) of the Table III-V rows.
 ROW_GRIDS = {"fcc2": (3e-3, 3.0, 9), "bcc": (5e-3, 10.0, 9), "fcc1": (5e-3, 10.0, 9)}
 QUICK_GRID = (0.1, 0.3, 2)
-#: Which other Table II rows (phi, kappa) get a curve; None: all. bcc and fcc1 take one extra
-#: row each to stay in the time budget; quick mode takes QUICK_ROW only.
-ROWS: dict[str, list[tuple[float, float]] | None] = {"fcc2": None, "bcc": [(0.2, 2.0)],
-                                                     "fcc1": [(0.2, 2.0)]}
 QUICK_ROW = ("fcc2", 0.2, 2.0)
 #: Quick mode stops a run after this many cycles (steady or not: then batch means).
 QUICK_MAX_CYCLES = 40
@@ -631,8 +627,6 @@ def table_rows(report: Report, out: Path, quick: bool, workers: int | None,
                 and (r["phi"], r["kappa"]) != (0.33, 2.0)]
         if quick:
             rows = [r for r in rows if (r["lattice"], r["phi"], r["kappa"]) == QUICK_ROW]
-        elif ROWS[kind] is not None:
-            rows = [r for r in rows if (r["phi"], r["kappa"]) in ROWS[kind]]
         hydro = "dilute" if quick else "stokesian"
         statics = {(r["phi"], r["kappa"]): _statics(kind, r["phi"], r["kappa"], hydro)
                    for r in rows}

@@ -218,10 +218,17 @@ def layer_frame(lattice: np.ndarray, tol: float = 1e-9) -> tuple[np.ndarray, np.
     in_plane = np.column_stack([a, b])
     coeffs = np.linalg.lstsq(in_plane[[0, 2]], x3[[0, 2]], rcond=None)[0]
     base = np.floor(coeffs)
+    # the shortest in-plane part; ties (fcc2's x3 sits on an edge of the base cell) go to the
+    # larger e3 and then e1 component, so every basis of the lattice gives the same x3
+    tie = 1e-9 * scale**2
     best = None
     for da, db in itertools.product((0, 1, -1, 2), repeat=2):
         cand = x3 - in_plane @ (base + np.array([da, db]))
-        if best is None or cand[0] ** 2 + cand[2] ** 2 < best[0] ** 2 + best[2] ** 2:
+        if best is None:
+            best = cand
+            continue
+        gain = (best[0] ** 2 + best[2] ** 2) - (cand[0] ** 2 + cand[2] ** 2)
+        if gain > tie or (abs(gain) <= tie and (cand[2], cand[0]) > (best[2], best[0])):
             best = cand
     return in_plane, best
 

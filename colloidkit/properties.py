@@ -95,13 +95,20 @@ def yield_stress(config: Config, rel_tol: float = 2e-3, kick: float = 1e-3,
     Each trial starts from the config's lattice with x3 kicked by ``kick`` along e3, so that a
     symmetric state cannot fake stability, and runs until it comes to rest or has sheared
     through two lattice periods. The answer is the bracket midpoint; the bracket is narrower
-    than ``rel_tol`` times it.
+    than ``rel_tol`` times it. Trials only decide flow or rest (whether a stable rest state
+    exists), never a time average, so an ``auto`` integrator's implicit phase keeps the
+    config's own tolerance (``stiff_tolerance_factor`` 1): near tau_sy the flow is slow and
+    stiff, and the tightened phase would cost ~10x for the same verdict.
     """
     from colloidkit.runner import integrate
 
     x0 = config.lattice.initial_basis()
     x0[2, 2] += kick
     runs = 0
+    integrator = config.integrator
+    if "stiff_tolerance_factor" in type(integrator.params).model_fields:
+        integrator = integrator.model_copy(update={"params": integrator.params.model_copy(
+            update={"stiff_tolerance_factor": 1.0})})
 
     def flows(tau: float) -> bool:
         nonlocal runs
@@ -110,6 +117,7 @@ def yield_stress(config: Config, rel_tol: float = 2e-3, kick: float = 1e-3,
             "flow": config.flow.model_copy(update={"mode": "stress", "shear_stress": tau,
                                                    "shear_rate": None}),
             "run": config.run.model_copy(update={"max_cycles": 2}),
+            "integrator": integrator,
         })
         res = integrate(trial, lattice0=x0, reg=reg)
         if progress is not None:

@@ -113,3 +113,24 @@ def test_shear_rate_1e_5_converges_or_is_flagged(builtin_registry):
     assert np.isfinite([s["shear_stress"], s["viscosity"]]).all()
     assert s["energy_balance_error"] < 1e-4
     assert s["steady"] or any("not steady" in f for f in s["flags"])
+
+
+def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):
+    """fcc2 full SD at rate 1e-4 switches to Radau while the lattice is pinned; its slips are the
+    growth of an unstable mode off the centre-line path, seeded by any integration error. The
+    first cycle's mean stress with the default ``auto`` must match Cash-Karp alone (whose
+    stability-limited steps are far more accurate than asked). With the implicit phase at the
+    same rtol 1e-6 (stiff_tolerance_factor 1) it was 11% low."""
+    from colloidkit.analysis import window_averages
+    from colloidkit.runner import integrate
+
+    def first_cycle(integrator):
+        data = copy.deepcopy(SCENE)
+        data.update(hydrodynamics={"kind": "stokesian"}, integrator=integrator,
+                    flow={"mode": "rate", "shear_rate": 1e-4}, run={"max_cycles": 1})
+        result = integrate(parse_config(data, builtin_registry), reg=builtin_registry)
+        return window_averages(*result.boundaries[:2])["shear_stress"]
+
+    explicit = first_cycle({"kind": "cash_karp"})
+    assert first_cycle({"kind": "auto"}) == pytest.approx(explicit, rel=0.03)
+    assert first_cycle({"kind": "auto", "stiff_tolerance_factor": 1.0}) < 0.95 * explicit

@@ -340,16 +340,21 @@ def robertson(t: float, y: np.ndarray) -> np.ndarray:
     )
 
 
-def test_auto_solves_stiff_robertson_with_far_fewer_rhs_calls_than_cash_karp():
+@pytest.mark.parametrize("factor, gain", [(1.0, 30), (1e-3, 20)])
+def test_auto_solves_stiff_robertson_with_far_fewer_rhs_calls_than_cash_karp(factor, gain):
+    """Robertson to t = 10: the switch pays ~40x at the same rtol in the implicit phase and
+    still ~26x with the default implicit phase 1000x tighter (stiff_tolerance_factor)."""
     params = dict(rtol=1e-6, atol=1e-10)
     y0, t_end = np.array([1.0, 0.0, 0.0]), 10.0
     explicit = CashKarp(CashKarp.Params(**params)).stepper(robertson, 0.0, y0, t_end)
-    auto = Auto(Auto.Params(**params)).stepper(robertson, 0.0, y0, t_end)
-    radau = Radau(Radau.Params(**params)).stepper(robertson, 0.0, y0, t_end)
+    auto = Auto(Auto.Params(**params, stiff_tolerance_factor=factor)).stepper(
+        robertson, 0.0, y0, t_end)
+    radau = Radau(Radau.Params(rtol=factor * 1e-6, atol=factor * 1e-10)).stepper(
+        robertson, 0.0, y0, t_end)
     for s in (explicit, auto, radau):
         run(s)
     assert auto.method == "radau" and auto.n_switches == 1
-    assert explicit.nfev > 30 * auto.nfev
+    assert explicit.nfev > gain * auto.nfev
     for other in (explicit, radau):
         assert np.allclose(auto.y, other.y, rtol=1e-4, atol=1e-9)
     assert auto.y.sum() == pytest.approx(1.0, abs=1e-8)  # mass conservation
@@ -385,6 +390,27 @@ def test_auto_switches_back_when_stiffness_ends():
     assert methods[0] == "cash_karp" and "radau" in methods and methods[-1] == "cash_karp"
     assert s.n_switches == 2
     assert s.y[0] == pytest.approx(math.sin(15.0), abs=1e-6)
+
+
+def test_auto_stiff_phase_runs_at_the_tightened_tolerance():
+    """Prothero-Robinson with lam = 1e4 throughout (y = sin t): the implicit phase's error falls
+    with stiff_tolerance_factor while the explicit phase is unchanged."""
+
+    def fun(t, y):
+        return -1e4 * (y - math.sin(t)) + math.cos(t)
+
+    errors = []
+    for factor in (1.0, 1e-3):
+        s = Auto(Auto.Params(rtol=1e-5, atol=1e-8, stiff_tolerance_factor=factor)).stepper(
+            fun, 0.0, np.zeros(1), 3.0)
+        worst = 0.0
+        while not s.finished:
+            s.step()
+            if s.method == "radau":
+                worst = max(worst, abs(s.y[0] - math.sin(s.t)))
+        assert s.n_switches == 1
+        errors.append(worst)
+    assert errors[1] < 1e-2 * errors[0]
 
 
 def test_auto_can_use_bdf_and_stay_implicit():

@@ -12,6 +12,14 @@ The rule (after Hairer & Wanner, Solving ODEs II, sec. IV.2, and DOPRI5's stiffn
   the solver's own Jacobian is compared with S: once 15 consecutive steps have h*rho(J) < 0.5 S,
   the explicit method could take the same steps stably with margin, and auto switches back to
   Cash-Karp, starting from the implicit method's last step size.
+* The implicit phase runs at ``stiff_tolerance_factor`` times rtol and atol (default 1e-3).
+  Cash-Karp's steps in a stiff stretch are limited by stability, so its actual error is far
+  below the tolerance; an implicit method's long steps make errors at the tolerance itself.
+  Where the motion amplifies small errors (fcc2 at low rates leaves its symmetric centre-line
+  path by the growth of an unstable mode; any error seeds that growth), Radau at the same
+  rtol 1e-6 biased the time-averaged stress by -12% at rate 1e-4 and -15% at 1e-5
+  (docs/accuracy.md); at the tightened tolerance it agrees with Cash-Karp to within the
+  cycle-to-cycle spread.
 
 ``n_switches`` counts switches in both directions; ``nfev`` counts every RHS call of every
 method used (finite-difference Jacobians included). A caller that restarts integration (e.g.
@@ -52,6 +60,11 @@ class AutoParams(IntegratorParams):
         "radau", description="implicit method used while the problem is stiff"
     )
     switch_back: bool = Field(True, description="return to Cash-Karp when no longer stiff")
+    stiff_tolerance_factor: float = Field(
+        1e-3, gt=0, le=1,
+        description="rtol and atol of the implicit phase, as a multiple of rtol and atol "
+                    "(its long steps make errors at the tolerance; Cash-Karp's stiff steps do not)"
+    )
 
 
 class AutoStepper(BaseStepper):
@@ -74,6 +87,7 @@ class AutoStepper(BaseStepper):
         max_steps: int = 10_000_000,
         stiff_method: Literal["radau", "bdf"] = "radau",
         switch_back: bool = True,
+        stiff_tolerance_factor: float = 1e-3,
         start_method: str = "cash_karp",
         jac=None,
     ) -> None:
@@ -83,6 +97,7 @@ class AutoStepper(BaseStepper):
         self._stiff_class = _STIFF_STEPPERS[stiff_method]
         self._jac = jac
         self.switch_back = switch_back
+        self.stiff_tolerance_factor = stiff_tolerance_factor
         self.n_switches = 0
         self._nfev_retired = 0
         self._verdicts = 0
@@ -95,15 +110,17 @@ class AutoStepper(BaseStepper):
     def _start(
         self, cls: type[CashKarpStepper] | type[ScipyStepper], first_step: float | None
     ) -> CashKarpStepper | ScipyStepper:
-        extra = {} if cls is CashKarpStepper else {"jac": self._jac}
+        explicit = cls is CashKarpStepper
+        extra = {} if explicit else {"jac": self._jac}
+        factor = 1.0 if explicit else self.stiff_tolerance_factor
         stepper = cls(
             self._user_fun,
             self.t,
             self.y,
             self.t_bound,
             first_step,
-            rtol=self.rtol,
-            atol=self.atol,
+            rtol=factor * self.rtol,
+            atol=factor * self.atol,
             max_step=self.max_step,
             max_steps=self.max_steps,
             **extra,

@@ -7,6 +7,7 @@ cycles come from differences of Q, so they are as accurate as the integration.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -89,17 +90,29 @@ class SteadyState:
     end: Boundary
 
 
-def steady_state(boundaries: list[Boundary], blocks: int, tol: float, key: str,
-                 transient: int = 1, max_multiplicity: int = 1) -> SteadyState | None:
+#: Keys compared on a common scale: max(|N1|, |N2|, NORMAL_FLOOR |shear stress|) of the block
+#: means. Either may cross zero; at high rates both are residual means of oscillations whose
+#: amplitude is ~ the shear stress, known no better than a small fraction of it.
+NORMAL_KEYS = ("N1", "N2")
+NORMAL_FLOOR = 0.01
+
+
+def steady_state(boundaries: list[Boundary], blocks: int, tol: float,
+                 keys: str | Sequence[str], transient: int = 1,
+                 max_multiplicity: int = 1) -> SteadyState | None:
     """Steady periodic state if the last ``blocks`` blocks each agree with their predecessor.
 
     A block is ``m`` consecutive cycles, m = 1, 2, ... ``max_multiplicity``, smallest first:
     m = 2 catches period doubling (a zig and a zag that are mirror images), larger m the slow
     modulations of the lateral motion whose period spans many lattice periods; averaging over
-    whole blocks removes them. ``key`` (a SUMMARY_KEYS name) is the quantity compared;
-    agreement means |b_j - b_{j-1}| <= tol * |mean|. The one-sigma uncertainty of each average is
-    the standard error of the block values (their spread when only one block is averaged).
+    whole blocks removes them. ``keys`` (SUMMARY_KEYS names) are the quantities compared;
+    agreement means |b_j - b_{j-1}| <= tol * scale, the scale being |mean| of that key, or
+    for the normal stress differences max(|N1|, |N2|, NORMAL_FLOOR * |shear stress|). The
+    one-sigma uncertainty of each average is the larger of the standard error of the block
+    values and their mean's distance from the block before the window: a quantity still
+    drifting (one not in ``keys``) shows its drift there rather than a small spread.
     """
+    keys = (keys,) if isinstance(keys, str) else tuple(keys)
     ncycles = len(boundaries) - 1
     for m in range(1, max_multiplicity + 1):
         if ncycles < transient + (blocks + 1) * m:
@@ -107,19 +120,32 @@ def steady_state(boundaries: list[Boundary], blocks: int, tol: float, key: str,
         idx = list(range(len(boundaries) - 1, len(boundaries) - 2 - (blocks + 1) * m, -m))[::-1]
         vals = [window_averages(boundaries[i], boundaries[j])
                 for i, j in zip(idx[:-1], idx[1:], strict=True)]
-        series = np.array([v[key] for v in vals])
-        scale = max(abs(series[1:].mean()), 1e-300)
-        if np.max(np.abs(np.diff(series))) > tol * scale:
+        if not all(_agree(vals, key, tol) for key in keys):
             continue
         start, end = boundaries[idx[1]], boundaries[idx[-1]]
         averages = window_averages(start, end)
         unc = {}
         for k in SUMMARY_KEYS:
             x = np.array([v[k] for v in vals[1:]])
-            prev = vals[0][k]
-            unc[k] = float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else abs(x[0] - prev)
+            spread = float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else 0.0
+            unc[k] = max(spread, float(abs(x.mean() - vals[0][k])))
         return SteadyState(averages, unc, m, blocks, start, end)
     return None
+
+
+def _agree(vals: list[dict[str, float]], key: str, tol: float) -> bool:
+    """Successive block values of ``key`` within tol of its scale (see ``steady_state``)."""
+    series = np.array([v[key] for v in vals])
+
+    def mean(k: str) -> float:
+        return abs(float(np.mean([v[k] for v in vals[1:]])))
+
+    if key in NORMAL_KEYS:
+        scale = max(*(mean(k) for k in NORMAL_KEYS), NORMAL_FLOOR * mean("shear_stress"))
+    else:
+        scale = mean(key)
+    scale = max(scale, 1e-300)
+    return bool(np.max(np.abs(np.diff(series))) <= tol * scale)
 
 
 def unsteady_averages(boundaries: list[Boundary]) -> tuple[dict[str, float], dict[str, float],

@@ -147,6 +147,10 @@ class RunConfig(_Section):
     cycles: int = Field(default=3, ge=1, description="whole cycles averaged at steady state")
     max_cycles: int = Field(default=400, ge=1, description="give up (steady: false) after this")
     steady_tol: float = Field(default=1e-3, gt=0.0, description="relative cycle-to-cycle change")
+    steady_keys: list[str] | None = Field(
+        default=None, description="summary keys that must be steady (default: shear_stress "
+        "at controlled rate or shear_rate at controlled stress, and N1, N2, which at high "
+        "rates settle tens of cycles after the shear stress; docs/accuracy.md)")
     period: float | None = Field(default=None, gt=0.0, description="cycle length in strain")
     max_period_cycles: int = Field(default=32, ge=1,
                                    description="longest true period searched, in cycles")
@@ -159,6 +163,19 @@ class RunConfig(_Section):
                                       description="flag runs whose eq. 17 residual exceeds this")
     max_wall_time_s: float | None = Field(default=None, gt=0.0,
                                           description="stop (steady: false) after this long")
+
+    @field_validator("steady_keys")
+    @classmethod
+    def _known_keys(cls, keys: list[str] | None) -> list[str] | None:
+        from colloidkit.analysis import SUMMARY_KEYS
+
+        if keys is not None:
+            if not keys:
+                raise ValueError("give at least one key, or leave steady_keys out")
+            unknown = [k for k in keys if k not in SUMMARY_KEYS]
+            if unknown:
+                raise ValueError(f"unknown keys {unknown}; valid: {', '.join(SUMMARY_KEYS)}")
+        return keys
 
 
 class OutputConfig(_Section):

@@ -107,6 +107,8 @@ class Report:
     tables: list[str] = field(default_factory=list)
     cpu_seconds: float = 0.0
     section: str = ""
+    #: (study, wall seconds of this invocation) in the order run
+    study_seconds: list[tuple[str, float]] = field(default_factory=list)
 
     def add(self, *args: Any, **kw: Any) -> None:
         self.rows.append(Comparison(*args, **kw, section=self.section))
@@ -619,6 +621,49 @@ def ablation(report: Report, out: Path, quick: bool, workers: int | None) -> Non
                    {"hydrodynamics": "Fig. 11"})
 
 
+#: Misalignments (degrees) of the shear direction from fcc2's <211> in the symmetry study, and
+#: its rates; quick mode takes the first angle at two rates.
+MISALIGNMENTS = (1e-4, 1e-3, 1e-2, 1e-1)
+MISALIGNED_RATES = (1e-3, 1.5e-3, 2.2e-3, 3.3e-3, 4.7e-3, 6.8e-3, 1e-2)
+
+
+def symmetry_breaking(report: Report, out: Path, quick: bool, workers: int | None) -> None:
+    """The fcc2 transition against a persistent break of its mirror symmetry.
+
+    Exact fcc2 leaves the symmetric centre-line path only by the growth of an unstable lateral
+    mode from whatever seeds it; an orientation 30 - delta degrees (lattice.kind fcc111) seeds it
+    every cycle. Full SD, and the dilute model at delta = 1e-3 degrees (Fig. 11's claim that
+    dilute hydrodynamics gives no anomaly).
+    """
+    report.section = ("fcc2 transition against symmetry breaking (fcc111 sheared at 30 - δ "
+                      "degrees; controlled rate)")
+    angles = MISALIGNMENTS[:1] if quick else MISALIGNMENTS
+    rates = [1e-3, 3.3e-3] if quick else list(MISALIGNED_RATES)
+    hydro = "dilute" if quick else "stokesian"
+    base = _base(quick, lattice__kind="fcc111", hydrodynamics__kind=hydro)
+    settings = [{"lattice.shear_angle": 30.0 - a, "hydrodynamics.kind": hydro} for a in angles]
+    if not quick:
+        settings.append({"lattice.shear_angle": 30.0 - 1e-3, "hydrodynamics.kind": "dilute"})
+    curves = [Curve(c, "rate", rates) for c in settings]
+    _curve_sweep(out, "symmetry", base, curves, workers)
+    row = table_ii_row("fcc2", 0.33, 2.0)
+    for c in curves:
+        delta = 30.0 - c.settings["lattice.shear_angle"]
+        tag = f"δ = {delta:g}°, {c.settings['hydrodynamics.kind']}"
+        r, tau, *_ = _curve(c.results)
+        crit = fcc2_critical(c.results)
+        report.add(f"{tag}: anomaly present", float(has_anomaly(r, tau)), None, None,
+                   "1 = stress falls somewhere as the rate rises; rates "
+                   + ", ".join(f"{x:.3g}" for x in r))
+        if crit.tau1 is None:
+            continue
+        for name, value, paper in (("tau1*", crit.tau1, row["tau1"]),
+                                   ("rate1*", crit.rate1, row["rate1"]),
+                                   ("tau2*", crit.tau2, row["tau2"]),
+                                   ("rate2*", crit.rate2, row["rate2"])):
+            report.add(f"{tag}: {name}", value, paper, None, "grid points of the extrema")
+
+
 def table_rows(report: Report, out: Path, quick: bool, workers: int | None,
                main: dict[str, Critical], tau_sy: dict[str, float]) -> None:
     """Tables III-V: the other Table II rows on scaled rate grids, per row and averaged."""
@@ -775,6 +820,10 @@ def write_report(out: Path, report: Report, quick: bool, command: str,
         "`colloidkit/reference/paper_tables.yaml`. ± is the one-sigma uncertainty where known "
         "(cycle spread, truncation, bisection bracket, half the rate bracket of an extremum).",
     ]
+    if report.study_seconds:
+        lines += ["", "| study | wall time (this invocation) |", "|---|---|"]
+        lines += [f"| {name} | {sec:.0f} s ({sec / 60:.1f} min) |"
+                  for name, sec in report.study_seconds]
     sections = list(dict.fromkeys(c.section for c in report.rows))
     for section in sections:
         lines += ["", f"## {section}", "",
@@ -804,11 +853,20 @@ def reproduce(out: Path, quick: bool = False, workers: int | None = None,
     t_wall = time.perf_counter()
     t_cpu = time.process_time()
     report = Report()
-    static_table(report)
-    tau_sy = yield_stresses(report, out, quick)
-    main = flow_curves(report, out, quick, workers, tau_sy)
-    ablation(report, out, quick, workers)
-    table_rows(report, out, quick, workers, main, tau_sy)
+
+    def timed(study: str, fn, *args):
+        t0 = time.perf_counter()
+        value = fn(*args)
+        report.study_seconds.append((study, time.perf_counter() - t0))
+        return value
+
+    timed("Table II statics", static_table, report)
+    tau_sy = timed("static yield stresses", yield_stresses, report, out, quick)
+    main = timed("Fig. 4 flow curves, Table I, run figures", flow_curves, report, out, quick,
+                 workers, tau_sy)
+    timed("Fig. 11 hydrodynamics ablation", ablation, report, out, quick, workers)
+    timed("fcc2 symmetry breaking", symmetry_breaking, report, out, quick, workers)
+    timed("Tables III-V rows", table_rows, report, out, quick, workers, main, tau_sy)
     children = os.times()
     report.cpu_seconds = (time.process_time() - t_cpu) + children.children_user \
         + children.children_system
@@ -817,6 +875,7 @@ def reproduce(out: Path, quick: bool = False, workers: int | None = None,
     write_json(out / "reproduce.json", {
         "quick": quick, "command": command, "wall_time_s": wall,
         "cpu_time_s": report.cpu_seconds, "run_time_s": run_seconds(out),
+        "study_wall_time_s": dict(report.study_seconds),
         "colloidkit_version": __version__,
         "rows": [{"section": c.section, "name": c.name, "computed": c.computed,
                   "paper": c.paper, "uncertainty": c.uncertainty, "rel_diff": c.rel_diff,

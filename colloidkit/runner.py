@@ -174,6 +174,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     series.add(t, y, inst)
     boundaries = [Boundary(0.0, y[9:].copy(), inst.energy)]
     key = "shear_stress" if config.flow.mode == "rate" else "shear_rate"
+    steady_keys = rc.steady_keys or [key, "N1", "N2"]
     rest_rate = None
     if config.flow.mode == "stress":
         rest_rate = REST_FRACTION * scene.control / shear_viscosity(scene.resistance(x0))
@@ -225,7 +226,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             if new_cycle:
                 if progress is not None:
                     progress(len(boundaries) - 1, rc.max_cycles)
-                steady = steady_state(boundaries, rc.cycles, rc.steady_tol, key,
+                steady = steady_state(boundaries, rc.cycles, rc.steady_tol, steady_keys,
                                       max_multiplicity=rc.max_period_cycles)
                 if steady is not None:
                     break

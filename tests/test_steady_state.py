@@ -1,0 +1,69 @@
+"""Steady-state detection on synthetic cycle integrals: which quantities must be steady, and an
+uncertainty that shows a quantity still drifting."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from colloidkit.analysis import Boundary, steady_state
+from colloidkit.config import ConfigError, parse_config
+from colloidkit.simulation import QUADRATURES
+
+INDEX = {name: i for i, name in enumerate(QUADRATURES)}
+
+
+def _boundaries(tau, n1, n2=None):
+    """Unit-length cycles at rate 1 with the given per-cycle means of S12, N1 (= S11 - S22) and
+    N2 (= S22 - S33; zero by default)."""
+    n2 = np.zeros(len(tau)) if n2 is None else np.asarray(n2)
+    q = np.zeros(len(QUADRATURES))
+    out = [Boundary(0.0, q.copy(), 0.0)]
+    for k, (t, a, b) in enumerate(zip(tau, n1, n2, strict=True)):
+        step = np.zeros_like(q)
+        step[INDEX["strain"]] = 1.0
+        step[INDEX["S12"]] = t
+        step[INDEX["S11"]] = a + b  # S11 - S22 = a with S22 = b, S33 = 0
+        step[INDEX["S22"]] = b
+        step[INDEX["W"]] = step[INDEX["Phi"]] = t
+        q = q + step
+        out.append(Boundary(float(k + 1), q.copy(), 0.0))
+    return out
+
+
+def test_drifting_normal_stress_is_not_steady_when_asked_and_shows_its_drift_otherwise():
+    n = 12
+    tau = np.full(n, 2.0)
+    n1 = 0.05 - 0.004 * np.arange(n)  # drifts 0.004 per cycle: 2e-3 of tau, 8% of N1
+    s = steady_state(_boundaries(tau, n1), 3, 1e-3, "shear_stress")
+    assert s is not None and s.averages["shear_stress"] == pytest.approx(2.0)
+    # the window holds the last 3 cycles; the cycle before it is 0.008 above their mean
+    assert s.averages["N1"] == pytest.approx(n1[-3:].mean())
+    assert s.uncertainty["N1"] == pytest.approx(0.008)
+    assert steady_state(_boundaries(tau, n1), 3, 1e-3, ["shear_stress", "N1", "N2"]) is None
+
+
+def test_normal_stress_differences_share_one_scale():
+    """N2 fluctuating around zero is steady when its changes are small against |N1|."""
+    n = 8
+    tau = np.full(n, 0.01)
+    n1 = np.full(n, 0.02)
+    n2 = 1e-6 * (-1.0) ** np.arange(n)  # relative to its own mean: never steady
+    s = steady_state(_boundaries(tau, n1, n2), 3, 1e-3, ["shear_stress", "N1", "N2"])
+    assert s is not None and s.multiplicity == 1
+    # a zig-zag N2 of 1e-4 is 0.5% of |N1|: not steady cycle by cycle, steady in pairs
+    m = 10
+    zigzag = _boundaries(np.full(m, 0.01), np.full(m, 0.02), 1e-4 * (-1.0) ** np.arange(m))
+    assert steady_state(zigzag, 3, 1e-3, ["N1", "N2"]) is None
+    paired = steady_state(zigzag, 3, 1e-3, ["N1", "N2"], max_multiplicity=2)
+    assert paired is not None and paired.multiplicity == 2
+    assert paired.averages["N2"] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_steady_keys_are_validated(base_config, builtin_registry):
+    base_config["run"] = {"steady_keys": ["shear_stress", "N3"]}
+    with pytest.raises(ConfigError, match="N3"):
+        parse_config(base_config, builtin_registry)
+    base_config["run"] = {"steady_keys": ["shear_stress", "N1", "N2"]}
+    assert parse_config(base_config, builtin_registry).run.steady_keys == [
+        "shear_stress", "N1", "N2"]

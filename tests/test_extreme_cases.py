@@ -124,11 +124,12 @@ def test_shear_rate_1e_5_converges_or_is_flagged(builtin_registry):
 
 
 def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):
-    """fcc2 full SD at rate 1e-4 switches to Radau while the lattice is pinned; its slips are the
-    growth of an unstable mode off the centre-line path, seeded by any integration error. The
-    first cycle's mean stress with the default ``auto`` must match Cash-Karp alone (whose
-    stability-limited steps are far more accurate than asked). With the implicit phase at the
-    same rtol 1e-6 (stiff_tolerance_factor 1) it was 11% low."""
+    """fcc2 full SD at rate 1e-4 is stiff while the lattice is pinned; its slips are the growth
+    of an unstable mode off the symmetric centre-line path, seeded by any asymmetric
+    integration error. The first cycle's mean stress with the default ``auto`` (RKC while
+    stiff) and with Radau at the tightened tolerance must match Cash-Karp alone (whose
+    stability-limited steps are far more accurate than asked). Radau at the run's own rtol
+    1e-6 (stiff_tolerance_factor 1) was 11% low."""
     from colloidkit.analysis import window_averages
     from colloidkit.runner import integrate
 
@@ -141,4 +142,6 @@ def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):
 
     explicit = first_cycle({"kind": "cash_karp"})
     assert first_cycle({"kind": "auto"}) == pytest.approx(explicit, rel=0.03)
-    assert first_cycle({"kind": "auto", "stiff_tolerance_factor": 1.0}) < 0.95 * explicit
+    radau = {"kind": "auto", "stiff_method": "radau"}
+    assert first_cycle(radau) == pytest.approx(explicit, rel=0.03)
+    assert first_cycle({**radau, "stiff_tolerance_factor": 1.0}) < 0.95 * explicit

@@ -248,9 +248,10 @@ def test_last_step_lands_exactly_on_t_bound_and_never_beyond(name):
 
 @pytest.mark.parametrize("name", sorted(ALL))
 def test_backward_integration_lands_on_t_bound(name):
+    """Global error ~ steps x local tolerance: ~10 steps at order 5, ~200 at rkc's order 2."""
     s = ALL[name](ALL[name].Params(rtol=1e-8)).stepper(lambda t, y: -y, 1.0, np.ones(1), 0.0)
     run(s)
-    assert s.t == 0.0 and s.y[0] == pytest.approx(math.e, rel=1e-6)
+    assert s.t == 0.0 and s.y[0] == pytest.approx(math.e, rel=1e-5 if name == "rkc" else 1e-6)
 
 
 def test_pi_controller_keeps_accuracy_on_kepler():
@@ -347,7 +348,8 @@ def test_auto_solves_stiff_robertson_with_far_fewer_rhs_calls_than_cash_karp(fac
     params = dict(rtol=1e-6, atol=1e-10)
     y0, t_end = np.array([1.0, 0.0, 0.0]), 10.0
     explicit = CashKarp(CashKarp.Params(**params)).stepper(robertson, 0.0, y0, t_end)
-    auto = Auto(Auto.Params(**params, stiff_tolerance_factor=factor)).stepper(
+    auto = Auto(Auto.Params(**params, stiff_method="radau",
+                            stiff_tolerance_factor=factor)).stepper(
         robertson, 0.0, y0, t_end)
     radau = Radau(Radau.Params(rtol=factor * 1e-6, atol=factor * 1e-10)).stepper(
         robertson, 0.0, y0, t_end)
@@ -362,32 +364,35 @@ def test_auto_solves_stiff_robertson_with_far_fewer_rhs_calls_than_cash_karp(fac
 
 def test_restarted_auto_can_keep_the_stiff_phase():
     y0 = np.array([1.0, 0.0, 0.0])
-    first = Auto().stepper(robertson, 0.0, y0, 10.0)
+    first = Auto(Auto.Params(stiff_method="radau")).stepper(robertson, 0.0, y0, 10.0)
     while first.method == "cash_karp":
         first.step()
-    again = Auto().stepper(
+    again = Auto(Auto.Params(stiff_method="radau")).stepper(
         robertson, first.t, first.y, 10.0, first_step=first.h_last, start_method=first.method
     )
     assert again.method == "radau" and again.n_switches == 0
     run(again)
     assert again.method == "radau"
     with pytest.raises(ValueError, match="start_method"):
-        Auto().stepper(robertson, 0.0, y0, 10.0, start_method="bdf")
+        Auto(Auto.Params(stiff_method="radau")).stepper(robertson, 0.0, y0, 10.0,
+                                                        start_method="bdf")
 
 
-def test_auto_switches_back_when_stiffness_ends():
+@pytest.mark.parametrize("stiff", ["rkc", "radau"])
+def test_auto_switches_back_when_stiffness_ends(stiff):
     """Prothero-Robinson y' = -lam(t)(y - sin t) + cos t, lam from 1e4 down to 1; y = sin t."""
 
     def fun(t, y):
         lam = 1.0 + 1e4 / (1.0 + math.exp(4.0 * (t - 5.0)))
         return -lam * (y - math.sin(t)) + math.cos(t)
 
-    s = Auto(Auto.Params(rtol=1e-7, atol=1e-10)).stepper(fun, 0.0, np.zeros(1), 15.0)
+    s = Auto(Auto.Params(rtol=1e-7, atol=1e-10, stiff_method=stiff)).stepper(
+        fun, 0.0, np.zeros(1), 15.0)
     methods = []
     while not s.finished:
         s.step()
         methods.append(s.method)
-    assert methods[0] == "cash_karp" and "radau" in methods and methods[-1] == "cash_karp"
+    assert methods[0] == "cash_karp" and stiff in methods and methods[-1] == "cash_karp"
     assert s.n_switches == 2
     assert s.y[0] == pytest.approx(math.sin(15.0), abs=1e-6)
 
@@ -401,7 +406,8 @@ def test_auto_stiff_phase_runs_at_the_tightened_tolerance():
 
     errors = []
     for factor in (1.0, 1e-3):
-        s = Auto(Auto.Params(rtol=1e-5, atol=1e-8, stiff_tolerance_factor=factor)).stepper(
+        s = Auto(Auto.Params(rtol=1e-5, atol=1e-8, stiff_method="radau",
+                             stiff_tolerance_factor=factor)).stepper(
             fun, 0.0, np.zeros(1), 3.0)
         worst = 0.0
         while not s.finished:
@@ -459,7 +465,7 @@ def test_params_validated_frozen_and_strict(name):
 
 
 def test_all_integrators_registered_through_the_hook():
-    assert sorted(ALL) == sorted(["cash_karp", "dopri5", "bdf", "radau", "lsoda", "auto"])
+    assert sorted(ALL) == sorted(["cash_karp", "dopri5", "rkc", "bdf", "radau", "lsoda", "auto"])
     assert all(cls.kind == "integrator" for cls in ALL.values())
 
 

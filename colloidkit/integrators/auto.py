@@ -1,4 +1,4 @@
-"""``auto``: Cash-Karp while the problem is non-stiff, an implicit method while it is stiff.
+"""``auto``: Cash-Karp while the problem is non-stiff, a stiff method while it is stiff.
 
 The rule (after Hairer & Wanner, Solving ODEs II, sec. IV.2, and DOPRI5's stiffness test):
 
@@ -7,19 +7,22 @@ The rule (after Hairer & Wanner, Solving ODEs II, sec. IV.2, and DOPRI5's stiffn
   estimates the dominant eigenvalue modulus of the Jacobian) is compared with the method's real
   stability boundary S = 3.73. A step with h*rho > 0.9 S was limited by stability, not accuracy,
   and counts as a stiff verdict; 6 consecutive non-stiff steps clear the count; 15 stiff verdicts
-  switch to the stiff method (``stiff_method``, Radau by default) from the current (t, y).
-* Implicit phase (if ``switch_back``). After every accepted step the spectral radius rho(J) of
-  the solver's own Jacobian is compared with S: once 15 consecutive steps have h*rho(J) < 0.5 S,
-  the explicit method could take the same steps stably with margin, and auto switches back to
-  Cash-Karp, starting from the implicit method's last step size.
-* The implicit phase runs at ``stiff_tolerance_factor`` times rtol and atol (default 1e-3).
-  Cash-Karp's steps in a stiff stretch are limited by stability, so its actual error is far
-  below the tolerance; an implicit method's long steps make errors at the tolerance itself.
-  Where the motion amplifies small errors (fcc2 at low rates leaves its symmetric centre-line
-  path by the growth of an unstable mode; any error seeds that growth), Radau at the same
-  rtol 1e-6 biased the time-averaged stress by -12% at rate 1e-4 and -15% at 1e-5
-  (docs/accuracy.md); at the tightened tolerance it agrees with Cash-Karp to within the
-  cycle-to-cycle spread.
+  switch to the stiff method (``stiff_method``) from the current (t, y).
+* Stiff phase (if ``switch_back``). After every accepted step the spectral radius rho of the
+  Jacobian (the implicit solver's own, or RKC's estimate) is compared with S: once 15
+  consecutive steps have h*rho < 0.5 S, the explicit method could take the same steps stably
+  with margin, and auto switches back to Cash-Karp, starting from the last step size.
+* The default stiff method is ``rkc`` (explicit Runge-Kutta-Chebyshev, ``integrators.rkc``): the
+  stiffness of a lattice relaxing onto its quasi-static path is dissipative (real eigenvalues),
+  and an explicit method keeps the symmetry of a symmetric state to round-off. fcc2 at low
+  rates leaves its symmetric centre-line path by the growth of an unstable mode, so any
+  asymmetric error seeds its slips: Radau (whose Newton iterates rest on a finite-difference
+  Jacobian) at the run's rtol 1e-6 biased the time-averaged stress by -12% at rate 1e-4 and
+  -15% at 1e-5 (docs/accuracy.md). RKC agrees with Cash-Karp alone within the cycle-to-cycle
+  spread at 2.5-7x fewer evaluations.
+* ``radau`` and ``bdf`` run at ``stiff_tolerance_factor`` times rtol and atol (default 1e-3):
+  their long steps make errors at the tolerance itself, whereas Cash-Karp's stability-limited
+  steps are far more accurate than asked. At 1e-3 Radau's bias falls to ~2%.
 
 ``n_switches`` counts switches in both directions; ``nfev`` counts every RHS call of every
 method used (finite-difference Jacobians included). A caller that restarts integration (e.g.
@@ -36,6 +39,7 @@ from pydantic import Field
 
 from colloidkit.integrators.base import RHS, BaseStepper, IntegratorParams, stepper_options
 from colloidkit.integrators.rk import CashKarpStepper
+from colloidkit.integrators.rkc import RKCStepper
 from colloidkit.integrators.stiff import BDFStepper, RadauStepper, ScipyStepper
 from colloidkit.interfaces import Integrator
 
@@ -50,14 +54,17 @@ NONSTIFF_FRACTION = 0.5
 #: Consecutive non-stiff implicit steps that trigger the switch back.
 NONSTIFF_VERDICTS = 15
 
-_STIFF_STEPPERS: dict[str, type[ScipyStepper]] = {"radau": RadauStepper, "bdf": BDFStepper}
+Stepper = CashKarpStepper | ScipyStepper | RKCStepper
+_STIFF_STEPPERS: dict[str, type[ScipyStepper] | type[RKCStepper]] = {
+    "radau": RadauStepper, "bdf": BDFStepper, "rkc": RKCStepper}
 
 
 class AutoParams(IntegratorParams):
     """Tolerances plus the choice of stiff method and whether to switch back."""
 
-    stiff_method: Literal["radau", "bdf"] = Field(
-        "radau", description="implicit method used while the problem is stiff"
+    stiff_method: Literal["radau", "bdf", "rkc"] = Field(
+        "rkc", description="method used while the problem is stiff: implicit radau or bdf, "
+                             "or rkc (explicit Runge-Kutta-Chebyshev, for dissipative stiffness)"
     )
     switch_back: bool = Field(True, description="return to Cash-Karp when no longer stiff")
     stiff_tolerance_factor: float = Field(
@@ -85,7 +92,7 @@ class AutoStepper(BaseStepper):
         atol: float = 1e-9,
         max_step: float = math.inf,
         max_steps: int = 10_000_000,
-        stiff_method: Literal["radau", "bdf"] = "radau",
+        stiff_method: Literal["radau", "bdf", "rkc"] = "rkc",
         switch_back: bool = True,
         stiff_tolerance_factor: float = 1e-3,
         start_method: str = "cash_karp",
@@ -105,14 +112,14 @@ class AutoStepper(BaseStepper):
         if start_method not in ("cash_karp", stiff_method):
             raise ValueError(f"start_method must be 'cash_karp' or {stiff_method!r}")
         start = CashKarpStepper if start_method == "cash_karp" else self._stiff_class
-        self._active: CashKarpStepper | ScipyStepper = self._start(start, first_step)
+        self._active: Stepper = self._start(start, first_step)
 
     def _start(
-        self, cls: type[CashKarpStepper] | type[ScipyStepper], first_step: float | None
-    ) -> CashKarpStepper | ScipyStepper:
-        explicit = cls is CashKarpStepper
-        extra = {} if explicit else {"jac": self._jac}
-        factor = 1.0 if explicit else self.stiff_tolerance_factor
+        self, cls: type[Stepper], first_step: float | None
+    ) -> Stepper:
+        extra = {} if cls is CashKarpStepper else {"jac": self._jac}
+        implicit = cls in (RadauStepper, BDFStepper)
+        factor = self.stiff_tolerance_factor if implicit else 1.0
         stepper = cls(
             self._user_fun,
             self.t,
@@ -129,7 +136,7 @@ class AutoStepper(BaseStepper):
         self.nfev = self._nfev_retired + stepper.nfev
         return stepper
 
-    def _switch(self, cls: type[CashKarpStepper] | type[ScipyStepper]) -> None:
+    def _switch(self, cls: type[Stepper]) -> None:
         self._nfev_retired += self._active.nfev
         self.n_switches += 1
         self._verdicts = self._streak = 0
@@ -154,7 +161,8 @@ class AutoStepper(BaseStepper):
             if self._verdicts >= STIFF_VERDICTS:
                 self._switch(self._stiff_class)
         elif self.switch_back:
-            rho = float(np.max(np.abs(np.linalg.eigvals(active.jacobian))))
+            rho = (active.spectral_radius if isinstance(active, RKCStepper)
+                   else float(np.max(np.abs(np.linalg.eigvals(active.jacobian)))))
             limit = NONSTIFF_FRACTION * CashKarpStepper.stability_boundary
             self._streak = self._streak + 1 if active.h_last * rho < limit else 0
             if self._streak >= NONSTIFF_VERDICTS:
@@ -162,7 +170,7 @@ class AutoStepper(BaseStepper):
 
 
 class Auto(Integrator):
-    """Default integrator: Cash-Karp, switching to Radau (or BDF) while the problem is stiff."""
+    """Default integrator: Cash-Karp, switching to RKC (or Radau, BDF) while it is stiff."""
 
     name = "auto"
     Params = AutoParams

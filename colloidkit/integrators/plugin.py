@@ -5,11 +5,12 @@ from __future__ import annotations
 from colloidkit.hookspecs import hookimpl
 from colloidkit.integrators.auto import Auto
 from colloidkit.integrators.rk import CashKarp, DormandPrince
+from colloidkit.integrators.rkc import RKC
 from colloidkit.integrators.stiff import BDF, LSODA, Radau
 from colloidkit.interfaces import Integrator
 
 
 @hookimpl
 def colloidkit_register_integrators() -> list[type[Integrator]]:
-    """cash_karp, dopri5, bdf, radau, lsoda and auto (the default)."""
-    return [CashKarp, DormandPrince, BDF, Radau, LSODA, Auto]
+    """cash_karp, dopri5, rkc, bdf, radau, lsoda and auto (the default)."""
+    return [CashKarp, DormandPrince, RKC, BDF, Radau, LSODA, Auto]

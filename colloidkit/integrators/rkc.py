@@ -1,0 +1,231 @@
+"""Runge-Kutta-Chebyshev (RKC): an explicit, second-order, damped Chebyshev method whose
+real stability interval grows as ~0.65 s^2 with the stage number s (Sommeijer, Shampine &
+Verwer, J. Comput. Appl. Math. 88, 1998; Verwer, Sommeijer & Hundsdorfer, J. Comput. Phys.
+201, 2004).
+
+For problems whose stiff eigenvalues lie near the negative real axis (the lattice relaxing onto
+its quasi-static path at low shear rates) it takes steps limited by accuracy, not stability, at
+~sqrt(h rho) evaluations each. Being explicit it never solves a nonlinear system, so a state
+with a symmetry keeps it to round-off (an implicit method's Newton iterates, built on a
+finite-difference Jacobian, do not).
+
+The spectral radius rho of the Jacobian sets s; it comes from ``jac`` (a callable, e.g. the
+runner's finite-difference Jacobian, refreshed every ``RHO_REFRESH`` steps and after a
+rejection) or, without one, from a nonlinear power iteration on ``fun``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from colloidkit.integrators.base import (
+    RHS,
+    BaseStepper,
+    IntegratorParams,
+    rms_norm,
+    select_initial_step,
+    stepper_options,
+)
+from colloidkit.integrators.rk import MIN_RELATIVE_STEP
+from colloidkit.interfaces import Integrator
+
+#: Damping of the Chebyshev stability polynomial, w0 = 1 + DAMPING / s^2.
+DAMPING = 2.0 / 13.0
+#: Stability interval beta(s) ~ STABILITY_SLOPE * s^2 (damped polynomial, SSV 1998).
+STABILITY_SLOPE = 0.653
+#: Safety on the spectral radius estimate, and how often it is refreshed (accepted steps).
+RHO_SAFETY = 1.2
+RHO_REFRESH = 25
+MAX_STAGES = 400
+MAX_REJECTIONS = 50
+
+Jacobian = Callable[[float, np.ndarray], np.ndarray]
+
+
+def chebyshev_coefficients(s: int) -> tuple[np.ndarray, ...]:
+    """(mu, nu, mu_tilde, gamma_tilde, c) of the damped s-stage RKC scheme, s >= 2.
+
+    Stage j (2..s): Y_j = (1 - mu_j - nu_j) y + mu_j Y_{j-1} + nu_j Y_{j-2}
+    + mu~_j h F(Y_{j-1}) + gamma~_j h F(y); Y_1 = y + mu~_1 h F(y). c_j: stage times / h.
+    """
+    w0 = 1.0 + DAMPING / s**2
+    t = np.zeros(s + 1)
+    dt = np.zeros(s + 1)
+    ddt = np.zeros(s + 1)
+    t[0], t[1], dt[1] = 1.0, w0, 1.0
+    for j in range(2, s + 1):
+        t[j] = 2.0 * w0 * t[j - 1] - t[j - 2]
+        dt[j] = 2.0 * t[j - 1] + 2.0 * w0 * dt[j - 1] - dt[j - 2]
+        ddt[j] = 4.0 * dt[j - 1] + 2.0 * w0 * ddt[j - 1] - ddt[j - 2]
+    w1 = dt[s] / ddt[s]
+    b = np.empty(s + 1)
+    b[2:] = ddt[2:] / dt[2:] ** 2
+    b[0] = b[1] = b[2]
+    a = 1.0 - b * t
+    mu = np.zeros(s + 1)
+    nu = np.zeros(s + 1)
+    mu_t = np.zeros(s + 1)
+    gamma_t = np.zeros(s + 1)
+    mu_t[1] = b[1] * w1
+    for j in range(2, s + 1):
+        mu[j] = 2.0 * b[j] * w0 / b[j - 1]
+        nu[j] = -b[j] / b[j - 2]
+        mu_t[j] = 2.0 * b[j] * w1 / b[j - 1]
+        gamma_t[j] = -a[j - 1] * mu_t[j]
+    c = np.zeros(s + 1)
+    c[1] = mu_t[1]
+    c[2:] = w1 * ddt[2:] / dt[2:]
+    return mu, nu, mu_t, gamma_t, c
+
+
+def _w0_w1(s: int) -> tuple[float, float]:
+    w0 = 1.0 + DAMPING / s**2
+    t_prev, t, dt_prev, dt, ddt_prev, ddt = 1.0, w0, 0.0, 1.0, 0.0, 0.0
+    for _ in range(2, s + 1):
+        t_prev, t, dt_prev, dt, ddt_prev, ddt = (
+            t, 2.0 * w0 * t - t_prev, dt, 2.0 * t + 2.0 * w0 * dt - dt_prev,
+            ddt, 4.0 * dt + 2.0 * w0 * ddt - ddt_prev)
+    return w0, dt / ddt
+
+
+def stability_interval(s: int) -> float:
+    """beta(s) = (1 + w0) / w1: the damped s-stage scheme is stable on [-beta(s), 0]
+    (~STABILITY_SLOPE * s^2 for large s)."""
+    w0, w1 = _w0_w1(s)
+    return (1.0 + w0) / w1
+
+
+def stages_for(h_rho: float) -> int:
+    """Stage number for h * rho: 2 + floor(sqrt(1 + 1.54 h rho)), one stage more than SSV's
+    RKC code takes and two more than the stability interval needs, so that the stiff
+    components are damped rather than merely bounded and stay out of the error estimate
+    (Prothero-Robinson, stiffness 1e4, rtol 1e-6: 17766 evaluations against 36256 with SSV's
+    choice). At least 3, at most MAX_STAGES."""
+    return min(MAX_STAGES, 2 + int(math.sqrt(1.0 + 1.54 * max(h_rho, 0.0))))
+
+
+class RKCStepper(BaseStepper):
+    """Adaptive RKC with the SSV (1998) local error estimate
+    (12 (y_n - y_{n+1}) + 6 h (F_n + F_{n+1})) / 15."""
+
+    method = "rkc"
+
+    def __init__(
+        self,
+        fun: RHS,
+        t0: float,
+        y0: np.ndarray,
+        t_bound: float,
+        first_step: float | None = None,
+        *,
+        rtol: float = 1e-6,
+        atol: float = 1e-9,
+        max_step: float = math.inf,
+        max_steps: int = 10_000_000,
+        jac: Jacobian | None = None,
+    ) -> None:
+        super().__init__(
+            fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step, max_steps=max_steps
+        )
+        self._jac = jac
+        self._f = self._fun(self.t, self._y)
+        if not np.all(np.isfinite(self._f)):
+            raise self._fail("non-finite derivative at the initial state", first_step)
+        if first_step is None:
+            first_step = select_initial_step(
+                self._fun, self.t, self._y, self._f, self.direction, 2, rtol, atol)
+        span = abs(self.t_bound - self.t)
+        self._h_abs = min(first_step, max_step, span) if span > 0 else first_step
+        self.spectral_radius = self._estimate_rho()
+        self._since_rho = 0
+        self.stages = 0
+
+    def _estimate_rho(self) -> float:
+        """RHO_SAFETY times the largest |eigenvalue| of the Jacobian (or a power-iteration
+        estimate of it)."""
+        if self._jac is not None:
+            J = np.asarray(self._jac(self.t, self._y.reshape(self._shape)), dtype=float)
+            return RHO_SAFETY * float(np.max(np.abs(np.linalg.eigvals(J))))
+        y, f = self._y, self._f
+        v = f if np.any(f) else np.ones_like(y)
+        rho = 0.0
+        for _ in range(20):
+            eps = math.sqrt(np.finfo(float).eps) * max(float(np.linalg.norm(y)), 1.0)
+            dv = v * (eps / max(float(np.linalg.norm(v)), 1e-300))
+            w = self._fun(self.t, y + dv) - f
+            new = float(np.linalg.norm(w)) / eps
+            if rho and abs(new - rho) <= 0.01 * new:
+                rho = new
+                break
+            rho, v = new, w if np.any(w) else v
+        return RHO_SAFETY * rho
+
+    def _trial(self, h: float) -> tuple[np.ndarray, int]:
+        s = min(stages_for(abs(h) * self.spectral_radius), MAX_STAGES)
+        mu, nu, mu_t, gamma_t, c = chebyshev_coefficients(s)
+        y, f0, t = self._y, self._f, self.t
+        prev2, prev = y, y + mu_t[1] * h * f0
+        for j in range(2, s + 1):
+            fj = self._fun(t + c[j - 1] * h, prev)
+            nxt = ((1.0 - mu[j] - nu[j]) * y + mu[j] * prev + nu[j] * prev2
+                   + mu_t[j] * h * fj + gamma_t[j] * h * f0)
+            prev2, prev = prev, nxt
+        return prev, s
+
+    def _step_impl(self) -> None:
+        if self._since_rho >= RHO_REFRESH:
+            self.spectral_radius = self._estimate_rho()
+            self._since_rho = 0
+        h_abs = min(self._h_abs, self.max_step)
+        h_min = MIN_RELATIVE_STEP * abs(self.t)
+        cause = ""
+        for _ in range(MAX_REJECTIONS):
+            h_rho_cap = stability_interval(MAX_STAGES) / max(self.spectral_radius, 1e-300)
+            h_abs = min(h_abs, h_rho_cap)
+            if h_abs <= h_min:
+                raise self._fail(f"step size underflow (last rejection: {cause})", h_abs)
+            t_new = self.t + self.direction * h_abs
+            if self.direction * (t_new - self.t_bound) > 0:
+                t_new = self.t_bound
+            h = t_new - self.t
+            y_new, s = self._trial(h)
+            f_new = self._fun(t_new, y_new)
+            if not (np.all(np.isfinite(y_new)) and np.all(np.isfinite(f_new))):
+                cause = "non-finite derivative"
+                h_abs *= 0.1
+                continue
+            est = (12.0 * (self._y - y_new) + 6.0 * h * (self._f + f_new)) / 15.0
+            scale = self.atol + self.rtol * np.maximum(np.abs(self._y), np.abs(y_new))
+            err = rms_norm(est / scale)
+            factor = 10.0 if err == 0.0 else min(10.0, max(0.1, 0.8 * err ** (-1.0 / 3.0)))
+            if err <= 1.0:
+                self.t, self._y, self._f = t_new, y_new, f_new
+                self._h_abs = abs(h) * factor
+                self._since_rho += 1
+                self.stages = s
+                return
+            cause = "error estimate above tolerance"
+            h_abs = abs(h) * min(factor, 0.5)
+            self.spectral_radius = self._estimate_rho()
+            self._since_rho = 0
+        raise self._fail(f"{MAX_REJECTIONS} rejected trial steps (last: {cause})", h_abs)
+
+
+class RKC(Integrator):
+    """Runge-Kutta-Chebyshev (explicit, order 2, extended real stability); for mildly to
+    moderately stiff dissipative problems."""
+
+    name = "rkc"
+    Params = IntegratorParams
+
+    def stepper(
+        self, fun: RHS, t0: float, y0: np.ndarray, t_bound: float,
+        first_step: float | None = None, jac: Jacobian | None = None,
+    ) -> RKCStepper:
+        """A stepper from (t0, y0) towards t_bound; ``jac`` (optional) sets the spectral
+        radius, otherwise a power iteration on ``fun`` does."""
+        return RKCStepper(fun, t0, y0, t_bound, first_step, jac=jac,
+                          **stepper_options(self.params))

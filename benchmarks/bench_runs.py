@@ -1,8 +1,9 @@
 """Wall time of whole runs against issue 5's targets: fcc2 full SD, phi = 0.33, kappa = 2.
 
 Runs ``configs/fcc2_full.yaml`` at shear rates 0.01 (target <= 10 s) and 1e-4 (target <= 60 s)
-to steady state on one core with the bundled settings, and with the previous default
-tolerances (rtol 1e-7 / atol 1e-10) as the baseline measured in the same invocation.
+to steady state on one core with the bundled settings, and with the previous default stiff
+phase (Radau at 1e-3 x rtol, session 3 before RKC) as the baseline measured in the same
+invocation. At 0.01 the run never turns stiff, so both take the same steps.
 
     python benchmarks/bench_runs.py [--rates 0.01 1e-4] [--no-baseline]
 """
@@ -21,7 +22,7 @@ from colloidkit.runner import integrate  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "fcc2_full.yaml"
 TARGETS = {0.01: 10.0, 1e-4: 60.0}
-BASELINE = ["integrator.rtol=1e-7", "integrator.atol=1e-10"]
+BASELINE = ["integrator.stiff_method=radau"]
 
 
 def timed(rate: float, extra: list[str]) -> tuple[float, dict]:
@@ -45,7 +46,8 @@ def main() -> None:
                 f"{s['stop_reason']}")
         if not args.no_baseline:
             base_wall, b = timed(rate, BASELINE)
-            line += (f"\n    baseline rtol 1e-7: {base_wall:6.1f} s, tau = {b['shear_stress']:.6g}"
+            line += (f"\n    baseline (Radau stiff phase): {base_wall:6.1f} s, tau = "
+                     f"{b['shear_stress']:.6g} over {b['cycles']} cycles"
                      f"; speed-up {base_wall / wall:.2f}x")
         print(line, flush=True)
 

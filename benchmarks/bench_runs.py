@@ -5,7 +5,9 @@ to steady state on one core with the bundled settings, and with the previous def
 phase (Radau at 1e-3 x rtol, session 3 before RKC) as the baseline measured in the same
 invocation. At 0.01 the run never turns stiff, so both take the same steps.
 
-    python benchmarks/bench_runs.py [--rates 0.01 1e-4] [--no-baseline]
+    python benchmarks/bench_runs.py [--rates 0.01 1e-4] [--no-baseline] [--set KEY=VALUE ...]
+
+``--set`` overrides apply to both the measured runs and the baseline.
 """
 
 from __future__ import annotations
@@ -36,16 +38,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rates", type=float, nargs="+", default=[0.01, 1e-4])
     ap.add_argument("--no-baseline", action="store_true")
+    ap.add_argument("--set", dest="overrides", nargs="+", default=[], metavar="KEY=VALUE")
     args = ap.parse_args()
     timed(1.0, [])  # compile / load the kernel caches outside the timings
     for rate in args.rates:
-        wall, s = timed(rate, [])
+        wall, s = timed(rate, args.overrides)
         target = TARGETS.get(rate)
         line = (f"rate {rate:g}: {wall:6.1f} s (target {target:g} s), tau = "
                 f"{s['shear_stress']:.6g} over {s['cycles']} cycles, {s['rhs_evals']} evals, "
                 f"{s['stop_reason']}")
         if not args.no_baseline:
-            base_wall, b = timed(rate, BASELINE)
+            base_wall, b = timed(rate, [*args.overrides, *BASELINE])
             line += (f"\n    baseline (Radau stiff phase): {base_wall:6.1f} s, tau = "
                      f"{b['shear_stress']:.6g} over {b['cycles']} cycles"
                      f"; speed-up {base_wall / wall:.2f}x")

@@ -655,13 +655,7 @@ def symmetry_breaking(report: Report, out: Path, quick: bool, workers: int | Non
         report.add(f"{tag}: anomaly present", float(has_anomaly(r, tau)), None, None,
                    "1 = stress falls somewhere as the rate rises; rates "
                    + ", ".join(f"{x:.3g}" for x in r))
-        if crit.tau1 is None:
-            continue
-        for name, value, paper in (("tau1*", crit.tau1, row["tau1"]),
-                                   ("rate1*", crit.rate1, row["rate1"]),
-                                   ("tau2*", crit.tau2, row["tau2"]),
-                                   ("rate2*", crit.rate2, row["rate2"])):
-            report.add(f"{tag}: {name}", value, paper, None, "grid points of the extrema")
+        _critical_rows(report, tag, crit, row, "grid points of the extrema")
 
 
 def table_rows(report: Report, out: Path, quick: bool, workers: int | None,

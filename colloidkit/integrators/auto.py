@@ -118,8 +118,7 @@ class AutoStepper(BaseStepper):
         self, cls: type[Stepper], first_step: float | None
     ) -> Stepper:
         extra = {} if cls is CashKarpStepper else {"jac": self._jac}
-        implicit = cls in (RadauStepper, BDFStepper)
-        factor = self.stiff_tolerance_factor if implicit else 1.0
+        factor = self.stiff_tolerance_factor if issubclass(cls, ScipyStepper) else 1.0
         stepper = cls(
             self._user_fun,
             self.t,

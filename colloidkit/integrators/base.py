@@ -96,6 +96,21 @@ class BaseStepper(Stepper):
         h_text = "n/a" if h is None else f"{h:.6g}"
         return IntegrationError(f"{self.method}: {cause} at t={self.t!r}, h={h_text}")
 
+    def _start_explicit(self, first_step: float | None, error_order: int) -> float:
+        """Evaluate f at the initial state into ``self._f`` (IntegrationError if non-finite) and
+        return the first step size: ``first_step`` (> 0) or Hairer's choice for a method whose
+        error estimate has order ``error_order``, clipped to max_step and the span."""
+        self._f = self._fun(self.t, self._y)
+        if not np.all(np.isfinite(self._f)):
+            raise self._fail("non-finite derivative at the initial state", first_step)
+        if first_step is not None and not first_step > 0:
+            raise ValueError(f"first_step must be > 0, got {first_step!r}")
+        if first_step is None:
+            first_step = select_initial_step(self._fun, self.t, self._y, self._f, self.direction,
+                                             error_order, self.rtol, self.atol)
+        span = abs(self.t_bound - self.t)
+        return min(first_step, self.max_step, span) if span > 0 else first_step
+
     def step(self) -> None:
         """Take one accepted step; raise IntegrationError on failure."""
         if self.finished:

@@ -28,7 +28,6 @@ from colloidkit.integrators.base import (
     BaseStepper,
     IntegratorParams,
     rms_norm,
-    select_initial_step,
     stepper_options,
 )
 from colloidkit.interfaces import Integrator
@@ -146,17 +145,7 @@ class RungeKuttaStepper(BaseStepper):
         self._beta = pi_beta
         self._alpha = 1.0 / (self.error_order + 1) - 0.75 * pi_beta
         self._err_prev = 1e-4
-        self._f = self._fun(self.t, self._y)
-        if not np.all(np.isfinite(self._f)):
-            raise self._fail("non-finite derivative at the initial state", first_step)
-        span = abs(self.t_bound - self.t)
-        if first_step is not None and not first_step > 0:
-            raise ValueError(f"first_step must be > 0, got {first_step!r}")
-        if first_step is None:
-            first_step = select_initial_step(
-                self._fun, self.t, self._y, self._f, self.direction, self.error_order, rtol, atol
-            )
-        self._h_abs = min(first_step, max_step, span) if span > 0 else first_step
+        self._h_abs = self._start_explicit(first_step, self.error_order)
         self._K = np.empty((self.n_stages, self._y.size))
         self.h_lambda = math.nan
 

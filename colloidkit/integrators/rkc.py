@@ -16,6 +16,7 @@ rejection) or, without one, from a nonlinear power iteration on ``fun``.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 
@@ -26,7 +27,6 @@ from colloidkit.integrators.base import (
     BaseStepper,
     IntegratorParams,
     rms_norm,
-    select_initial_step,
     stepper_options,
 )
 from colloidkit.integrators.rk import MIN_RELATIVE_STEP
@@ -45,12 +45,8 @@ MAX_REJECTIONS = 50
 Jacobian = Callable[[float, np.ndarray], np.ndarray]
 
 
-def chebyshev_coefficients(s: int) -> tuple[np.ndarray, ...]:
-    """(mu, nu, mu_tilde, gamma_tilde, c) of the damped s-stage RKC scheme, s >= 2.
-
-    Stage j (2..s): Y_j = (1 - mu_j - nu_j) y + mu_j Y_{j-1} + nu_j Y_{j-2}
-    + mu~_j h F(Y_{j-1}) + gamma~_j h F(y); Y_1 = y + mu~_1 h F(y). c_j: stage times / h.
-    """
+def _chebyshev(s: int) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+    """w0 and T_j, T_j', T_j'' at w0 for j = 0..s (three-term recurrence)."""
     w0 = 1.0 + DAMPING / s**2
     t = np.zeros(s + 1)
     dt = np.zeros(s + 1)
@@ -60,6 +56,18 @@ def chebyshev_coefficients(s: int) -> tuple[np.ndarray, ...]:
         t[j] = 2.0 * w0 * t[j - 1] - t[j - 2]
         dt[j] = 2.0 * t[j - 1] + 2.0 * w0 * dt[j - 1] - dt[j - 2]
         ddt[j] = 4.0 * dt[j - 1] + 2.0 * w0 * ddt[j - 1] - ddt[j - 2]
+    return w0, t, dt, ddt
+
+
+@functools.lru_cache(maxsize=MAX_STAGES)
+def chebyshev_coefficients(s: int) -> tuple[np.ndarray, ...]:
+    """(mu, nu, mu_tilde, gamma_tilde, c) of the damped s-stage RKC scheme, s >= 2 (cached,
+    read-only).
+
+    Stage j (2..s): Y_j = (1 - mu_j - nu_j) y + mu_j Y_{j-1} + nu_j Y_{j-2}
+    + mu~_j h F(Y_{j-1}) + gamma~_j h F(y); Y_1 = y + mu~_1 h F(y). c_j: stage times / h.
+    """
+    w0, t, dt, ddt = _chebyshev(s)
     w1 = dt[s] / ddt[s]
     b = np.empty(s + 1)
     b[2:] = ddt[2:] / dt[2:] ** 2
@@ -78,24 +86,21 @@ def chebyshev_coefficients(s: int) -> tuple[np.ndarray, ...]:
     c = np.zeros(s + 1)
     c[1] = mu_t[1]
     c[2:] = w1 * ddt[2:] / dt[2:]
-    return mu, nu, mu_t, gamma_t, c
-
-
-def _w0_w1(s: int) -> tuple[float, float]:
-    w0 = 1.0 + DAMPING / s**2
-    t_prev, t, dt_prev, dt, ddt_prev, ddt = 1.0, w0, 0.0, 1.0, 0.0, 0.0
-    for _ in range(2, s + 1):
-        t_prev, t, dt_prev, dt, ddt_prev, ddt = (
-            t, 2.0 * w0 * t - t_prev, dt, 2.0 * t + 2.0 * w0 * dt - dt_prev,
-            ddt, 4.0 * dt + 2.0 * w0 * ddt - ddt_prev)
-    return w0, dt / ddt
+    out = (mu, nu, mu_t, gamma_t, c)
+    for x in out:
+        x.setflags(write=False)
+    return out
 
 
 def stability_interval(s: int) -> float:
     """beta(s) = (1 + w0) / w1: the damped s-stage scheme is stable on [-beta(s), 0]
     (~STABILITY_SLOPE * s^2 for large s)."""
-    w0, w1 = _w0_w1(s)
-    return (1.0 + w0) / w1
+    w0, _, dt, ddt = _chebyshev(s)
+    return (1.0 + w0) * ddt[s] / dt[s]
+
+
+#: Largest h * rho any step may take (the MAX_STAGES-stage interval).
+MAX_H_RHO = stability_interval(MAX_STAGES)
 
 
 def stages_for(h_rho: float) -> int:
@@ -131,14 +136,7 @@ class RKCStepper(BaseStepper):
             fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step, max_steps=max_steps
         )
         self._jac = jac
-        self._f = self._fun(self.t, self._y)
-        if not np.all(np.isfinite(self._f)):
-            raise self._fail("non-finite derivative at the initial state", first_step)
-        if first_step is None:
-            first_step = select_initial_step(
-                self._fun, self.t, self._y, self._f, self.direction, 2, rtol, atol)
-        span = abs(self.t_bound - self.t)
-        self._h_abs = min(first_step, max_step, span) if span > 0 else first_step
+        self._h_abs = self._start_explicit(first_step, 2)
         self.spectral_radius = self._estimate_rho()
         self._since_rho = 0
         self.stages = 0
@@ -164,7 +162,7 @@ class RKCStepper(BaseStepper):
         return RHO_SAFETY * rho
 
     def _trial(self, h: float) -> tuple[np.ndarray, int]:
-        s = min(stages_for(abs(h) * self.spectral_radius), MAX_STAGES)
+        s = stages_for(abs(h) * self.spectral_radius)
         mu, nu, mu_t, gamma_t, c = chebyshev_coefficients(s)
         y, f0, t = self._y, self._f, self.t
         prev2, prev = y, y + mu_t[1] * h * f0
@@ -183,8 +181,7 @@ class RKCStepper(BaseStepper):
         h_min = MIN_RELATIVE_STEP * abs(self.t)
         cause = ""
         for _ in range(MAX_REJECTIONS):
-            h_rho_cap = stability_interval(MAX_STAGES) / max(self.spectral_radius, 1e-300)
-            h_abs = min(h_abs, h_rho_cap)
+            h_abs = min(h_abs, MAX_H_RHO / max(self.spectral_radius, 1e-300))
             if h_abs <= h_min:
                 raise self._fail(f"step size underflow (last rejection: {cause})", h_abs)
             t_new = self.t + self.direction * h_abs

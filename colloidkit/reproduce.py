@@ -25,6 +25,7 @@ import json
 import math
 import os
 import time
+from concurrent.futures import Executor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -63,6 +64,12 @@ QUICK_MAX_CYCLES = 40
 #: Rounds of midpoint refinement around the fcc2 stress extrema (the phi = 0.33, kappa = 2
 #: curve of Fig. 4; the other rows). Each round halves the local spacing in log(rate).
 REFINE_ROUNDS = {"fig4": 2, "rows": 1}
+#: Study names (report and reproduce.json ``study_wall_time_s``).
+FIG4_STUDY = "Fig. 4 flow curves, Table I, run figures"
+ABLATION_STUDY = "Fig. 11 hydrodynamics ablation"
+SYMMETRY_STUDY = "fcc2 symmetry breaking"
+#: Lattices with Table III-V rows computed (quick mode: fcc2's QUICK_ROW only).
+ROW_LATTICES = ("fcc2", "bcc", "fcc1")
 #: The reduced columns of Tables III-V (names as in paper_tables.yaml ``reduced_averages``).
 REDUCED_KEYS = ("tau_sy_over_G0", "tau1_over_G0", "rate1_eta_inf_over_G0", "tau2_over_G0",
                 "rate2_eta_inf_over_G0", "eta0_over_eta_inf")
@@ -112,6 +119,12 @@ class Report:
 
     def add(self, *args: Any, **kw: Any) -> None:
         self.rows.append(Comparison(*args, **kw, section=self.section))
+
+    def extend(self, other: Report) -> None:
+        """Append another study's rows, tables and figures (their sections kept)."""
+        self.rows += other.rows
+        self.tables += other.tables
+        self.figures += other.figures
 
 
 @dataclass
@@ -170,19 +183,19 @@ def _base(quick: bool, **updates: Any) -> dict[str, Any]:
     return _scene(**updates)
 
 
-def _sweep(out: Path, name: str, base: dict, axes: dict, workers: int | None,
+def _sweep(out: Path, name: str, base: dict, axes: dict, pool: Executor,
            combine: str = "product") -> list[dict]:
     from colloidkit.sweep import run_sweep
 
     path = out / "sweeps" / f"{name}.yaml"
     write_text(path, yaml.safe_dump({"base": base, "axes": axes, "combine": combine,
                                      "out": f"../{name}"}))
-    _, results = run_sweep(path, workers=workers, progress=False)
+    _, results = run_sweep(path, executor=pool, progress=False)
     return results
 
 
-def _curve_sweep(out: Path, name: str, base: dict, curves: list[Curve],
-                 workers: int | None) -> None:
+def _curve_sweep(out: Path, name: str, base: dict, curves: list[Curve], pool: Executor
+                 ) -> None:
     """Run every point of every curve as one zipped sweep; give each curve its results."""
     keys = list(curves[0].settings)
     axes: dict[str, list] = {k: [] for k in [*keys, "flow.mode", "flow.shear_rate",
@@ -194,7 +207,7 @@ def _curve_sweep(out: Path, name: str, base: dict, curves: list[Curve],
             axes["flow.mode"].append(c.mode)
             axes["flow.shear_rate"].append(x if c.mode == "rate" else None)
             axes["flow.shear_stress"].append(x if c.mode == "stress" else None)
-    results = _sweep(out, name, base, axes, workers, combine="zip")
+    results = _sweep(out, name, base, axes, pool, combine="zip")
     for c in curves:
         c.results = [r for r in results if c.matches(r["values"])]
 
@@ -212,11 +225,11 @@ def refinement_rates(rates: np.ndarray, stresses: np.ndarray) -> list[float]:
     return sorted(new)
 
 
-def _refined_sweep(out: Path, name: str, base: dict, curves: list[Curve], workers: int | None,
+def _refined_sweep(out: Path, name: str, base: dict, curves: list[Curve], pool: Executor,
                    rounds: int) -> None:
     """``_curve_sweep``, then up to ``rounds`` rounds of midpoints around the stress extrema of
     the curves marked ``refine`` (all curves of a round run in parallel, resumable)."""
-    _curve_sweep(out, name, base, curves, workers)
+    _curve_sweep(out, name, base, curves, pool)
     for _ in range(rounds):
         added = False
         for c in curves:
@@ -229,7 +242,7 @@ def _refined_sweep(out: Path, name: str, base: dict, curves: list[Curve], worker
             added = added or bool(extra)
         if not added:
             return
-        _curve_sweep(out, name, base, curves, workers)
+        _curve_sweep(out, name, base, curves, pool)
 
 
 def _curve(results: list[dict]) -> tuple[np.ndarray, ...]:
@@ -388,7 +401,7 @@ def yield_stresses(report: Report, out: Path, quick: bool) -> dict[str, float]:
     return found
 
 
-def flow_curves(report: Report, out: Path, quick: bool, workers: int | None,
+def flow_curves(report: Report, out: Path, quick: bool, pool: Executor,
                 tau_sy: dict[str, float]) -> dict[str, Critical]:
     """Fig. 4 in both flow modes at phi = 0.33, kappa = 2, and what it gives (Tables I, II)."""
     curves = {}
@@ -400,7 +413,7 @@ def flow_curves(report: Report, out: Path, quick: bool, workers: int | None,
         if factors:
             curves[kind, "stress"] = Curve({"lattice.kind": kind}, "stress",
                                            [f * tau_sy[kind] for f in factors])
-    _refined_sweep(out, "fig4", _base(quick), list(curves.values()), workers,
+    _refined_sweep(out, "fig4", _base(quick), list(curves.values()), pool,
                    0 if quick else REFINE_ROUNDS["fig4"])
     critical = {}
     report.section = "Fig. 4, Table II: controlled-rate curves (φ = 0.33, κ = 2)"
@@ -596,14 +609,14 @@ def _run_figures(report: Report, sweep_dir: Path, curves: dict[tuple[str, str], 
                 _fig12_peaks(report, sweep_dir / "runs" / key)
 
 
-def ablation(report: Report, out: Path, quick: bool, workers: int | None) -> None:
+def ablation(report: Report, out: Path, quick: bool, pool: Executor) -> None:
     """Fig. 11: fcc2, no_normal, three hydrodynamics models: is the curve monotonic?"""
     report.section = "Fig. 11: hydrodynamics ablation (fcc2, no_normal)"
     rates = [1e-3, 3e-3, 1e-2] if quick else [float(x) for x in np.geomspace(3e-4, 0.1, 9)]
     base = _base(quick, constraint__kind="no_normal")
     results = _sweep(out, "fig11", base, {"hydrodynamics.kind": ["stokesian", "far_field",
                                                                  "dilute"],
-                                          "flow.shear_rate": rates}, workers)
+                                          "flow.shear_rate": rates}, pool)
     for kind in ("stokesian", "far_field", "dilute"):
         sub = [x for x in results if x["values"]["hydrodynamics.kind"] == kind]
         r, tau, *_ = _curve(sub)
@@ -627,7 +640,7 @@ MISALIGNMENTS = (1e-4, 1e-3, 1e-2, 1e-1)
 MISALIGNED_RATES = (1e-3, 1.5e-3, 2.2e-3, 3.3e-3, 4.7e-3, 6.8e-3, 1e-2)
 
 
-def symmetry_breaking(report: Report, out: Path, quick: bool, workers: int | None) -> None:
+def symmetry_breaking(report: Report, out: Path, quick: bool, pool: Executor) -> None:
     """The fcc2 transition against a persistent break of its mirror symmetry.
 
     Exact fcc2 leaves the symmetric centre-line path only by the growth of an unstable lateral
@@ -645,7 +658,7 @@ def symmetry_breaking(report: Report, out: Path, quick: bool, workers: int | Non
     if not quick:
         settings.append({"lattice.shear_angle": 30.0 - 1e-3, "hydrodynamics.kind": "dilute"})
     curves = [Curve(c, "rate", rates) for c in settings]
-    _curve_sweep(out, "symmetry", base, curves, workers)
+    _curve_sweep(out, "symmetry", base, curves, pool)
     row = table_ii_row("fcc2", 0.33, 2.0)
     for c in curves:
         delta = 30.0 - c.settings["lattice.shear_angle"]
@@ -658,31 +671,48 @@ def symmetry_breaking(report: Report, out: Path, quick: bool, workers: int | Non
         _critical_rows(report, tag, crit, row, "grid points of the extrema")
 
 
-def table_rows(report: Report, out: Path, quick: bool, workers: int | None,
+@dataclass
+class RowCurves:
+    """The Table II rows of one lattice other than phi = 0.33, kappa = 2, and their curves."""
+
+    kind: str
+    rows: list[dict]
+    statics: dict[tuple[float, float], dict]
+    curves: list[Curve]
+    grid: tuple[float, float, int]
+
+
+def row_curves(out: Path, quick: bool, pool: Executor, kind: str) -> RowCurves:
+    """Run the controlled-rate curves of one lattice's other Table II rows (Tables III-V) on
+    rate grids scaled by G0 / eta_hf (fcc2 rows refined around their extrema)."""
+    rows = [r for r in paper_tables()["table_II"] if r["lattice"] == kind
+            and (r["phi"], r["kappa"]) != (0.33, 2.0)]
+    if quick:
+        rows = [r for r in rows if (r["lattice"], r["phi"], r["kappa"]) == QUICK_ROW]
+    hydro = "dilute" if quick else "stokesian"
+    statics = {(r["phi"], r["kappa"]): _statics(kind, r["phi"], r["kappa"], hydro) for r in rows}
+    grid = QUICK_GRID if quick else ROW_GRIDS[kind]
+    curves = [Curve({"lattice.phi": r["phi"], "potential.kappa": r["kappa"]}, "rate",
+                    scaled_rates(s["G0"], s["viscosity_high_frequency"], *grid),
+                    refine=kind == "fcc2")
+              for r, s in zip(rows, statics.values(), strict=True)]
+    base = _base(quick, lattice__kind=kind, hydrodynamics__kind=hydro)
+    _refined_sweep(out, f"rows_{kind}", base, curves, pool,
+                   0 if quick else REFINE_ROUNDS["rows"])
+    return RowCurves(kind, rows, statics, curves, grid)
+
+
+def table_rows(report: Report, out: Path, quick: bool, computed: list[RowCurves],
                main: dict[str, Critical], tau_sy: dict[str, float]) -> None:
-    """Tables III-V: the other Table II rows on scaled rate grids, per row and averaged."""
-    for kind in ("fcc2",) if quick else ("fcc2", "bcc", "fcc1"):
-        rows = [r for r in paper_tables()["table_II"] if r["lattice"] == kind
-                and (r["phi"], r["kappa"]) != (0.33, 2.0)]
-        if quick:
-            rows = [r for r in rows if (r["lattice"], r["phi"], r["kappa"]) == QUICK_ROW]
-        hydro = "dilute" if quick else "stokesian"
-        statics = {(r["phi"], r["kappa"]): _statics(kind, r["phi"], r["kappa"], hydro)
-                   for r in rows}
-        grid = QUICK_GRID if quick else ROW_GRIDS[kind]
-        curves = [Curve({"lattice.phi": r["phi"], "potential.kappa": r["kappa"]}, "rate",
-                        scaled_rates(s["G0"], s["viscosity_high_frequency"], *grid),
-                        refine=kind == "fcc2")
-                  for r, s in zip(rows, statics.values(), strict=True)]
-        base = _base(quick, lattice__kind=kind, hydrodynamics__kind=hydro)
-        _refined_sweep(out, f"rows_{kind}", base, curves, workers,
-                       0 if quick else REFINE_ROUNDS["rows"])
+    """Tables III-V: the other Table II rows (``row_curves``), per row and averaged."""
+    for study in computed:
+        kind, grid = study.kind, study.grid
         report.section = (f"Table II, {kind}: the other rows (controlled rate, scaled grid "
                           f"γ̇ η_hf/G0 = {grid[0]:g}-{grid[1]:g}, {grid[2]} points"
                           + (", refined" if kind == "fcc2" and not quick else "") + ")")
         reduced, papers, tags = [], [], []
-        for row, curve in zip(rows, curves, strict=True):
-            s = statics[row["phi"], row["kappa"]]
+        for row, curve in zip(study.rows, study.curves, strict=True):
+            s = study.statics[row["phi"], row["kappa"]]
             tag = _tag(kind, row["phi"], row["kappa"])
             c = _row_rows(report, tag, row, s, curve)
             clean = c is not None and not any("failed" in x["summary"] for x in curve.results)
@@ -815,7 +845,9 @@ def write_report(out: Path, report: Report, quick: bool, command: str,
         "(cycle spread, truncation, bisection bracket, half the rate bracket of an extremum).",
     ]
     if report.study_seconds:
-        lines += ["", "| study | wall time (this invocation) |", "|---|---|"]
+        lines += ["", "Studies after the yield stresses run concurrently on one pool of workers: "
+                  "their wall times overlap.", "",
+                  "| study | wall time (this invocation) |", "|---|---|"]
         lines += [f"| {name} | {sec:.0f} s ({sec / 60:.1f} min) |"
                   for name, sec in report.study_seconds]
     sections = list(dict.fromkeys(c.section for c in report.rows))
@@ -842,25 +874,47 @@ def write_report(out: Path, report: Report, quick: bool, command: str,
 
 def reproduce(out: Path, quick: bool = False, workers: int | None = None,
               command: str = "colloidkit reproduce") -> Path:
-    """Run every study, write ``out/report.md`` (+ figures and data) and return its path."""
+    """Run every study, write ``out/report.md`` (+ figures and data) and return its path.
+
+    After the statics and yield stresses (which the Fig. 4 stress curves need), the studies run
+    concurrently, each in a thread feeding one shared pool of ``workers`` processes, so no
+    worker idles while one study waits for its last run; their reports are merged in a fixed
+    order.
+    """
+    from colloidkit.sweep import local_pool
+
     out = Path(out)
     t_wall = time.perf_counter()
     t_cpu = time.process_time()
     report = Report()
+    seconds: dict[str, float] = {}
 
     def timed(study: str, fn, *args):
         t0 = time.perf_counter()
         value = fn(*args)
-        report.study_seconds.append((study, time.perf_counter() - t0))
+        seconds[study] = time.perf_counter() - t0
         return value
 
     timed("Table II statics", static_table, report)
     tau_sy = timed("static yield stresses", yield_stresses, report, out, quick)
-    main = timed("Fig. 4 flow curves, Table I, run figures", flow_curves, report, out, quick,
-                 workers, tau_sy)
-    timed("Fig. 11 hydrodynamics ablation", ablation, report, out, quick, workers)
-    timed("fcc2 symmetry breaking", symmetry_breaking, report, out, quick, workers)
-    timed("Tables III-V rows", table_rows, report, out, quick, workers, main, tau_sy)
+    parts = {name: Report() for name in (FIG4_STUDY, ABLATION_STUDY, SYMMETRY_STUDY)}
+    kinds = ROW_LATTICES[:1] if quick else ROW_LATTICES
+    with local_pool(workers) as pool, ThreadPoolExecutor(len(parts) + len(kinds)) as threads:
+        main = threads.submit(timed, FIG4_STUDY, flow_curves, parts[FIG4_STUDY], out, quick,
+                              pool, tau_sy)
+        others = [threads.submit(timed, name, fn, parts[name], out, quick, pool)
+                  for name, fn in ((ABLATION_STUDY, ablation),
+                                   (SYMMETRY_STUDY, symmetry_breaking))]
+        rows = [threads.submit(timed, f"Tables III-V runs, {kind}", row_curves, out, quick,
+                               pool, kind) for kind in kinds]
+        critical = main.result()
+        for job in others:
+            job.result()
+        computed = [job.result() for job in rows]
+    for part in parts.values():
+        report.extend(part)
+    timed("Tables III-V report", table_rows, report, out, quick, computed, critical, tau_sy)
+    report.study_seconds = list(seconds.items())
     children = os.times()
     report.cpu_seconds = (time.process_time() - t_cpu) + children.children_user \
         + children.children_system

@@ -151,6 +151,24 @@ def _run_dir(out: Path, key: str) -> Path:
     return out / "runs" / key
 
 
+def slowest_first(chains: list[list[RunSpec]]) -> list[list[RunSpec]]:
+    """Chains in submission order, the expected slowest first, so a pool's last runs are short.
+
+    Controlled-stress chains lead (lowest stress, nearest the yield stress, first); then
+    controlled-rate chains by sum(rate^-0.7), the growth of a run's evaluations as the rate
+    falls (fcc2 full SD: 2.7e4 to steady state at 1e-2, 6.9e5 at 1e-4). Order only: results
+    and resumption do not depend on it.
+    """
+    def rank(chain: list[RunSpec]) -> tuple[int, float]:
+        flows = [spec.config.get("flow") or {} for spec in chain]
+        if any(f.get("mode") == "stress" for f in flows):
+            return 0, min(float(f.get("shear_stress") or 0.0) for f in flows)
+        rates = [float(f.get("shear_rate") or 1.0) for f in flows]
+        return 1, -sum(r ** -0.7 for r in rates)
+
+    return sorted(chains, key=rank)
+
+
 def run_chain(chain: list[RunSpec], out: str) -> list[dict[str, Any]]:
     """Run one chain in order (in a worker). Finished runs are read back, not recomputed."""
     from colloidkit.io import write_run
@@ -264,8 +282,14 @@ def write_table(out: Path, results: list[dict[str, Any]], axis_names: list[str])
 
 
 def run_sweep(sweep_path: str | Path, workers: int | None = None, scheduler: str | None = None,
-              progress: bool | None = None) -> tuple[Path, list[dict[str, Any]]]:
-    """Plan, run in parallel (resuming), and tabulate a sweep. Returns (results.csv, results)."""
+              progress: bool | None = None, executor: Executor | None = None
+              ) -> tuple[Path, list[dict[str, Any]]]:
+    """Plan, run in parallel (resuming), and tabulate a sweep. Returns (results.csv, results).
+
+    ``executor``: run on this one (a ``local_pool`` shared by several sweeps, which may be
+    submitted from several threads) and leave it open; otherwise a pool of ``workers`` local
+    processes, or the dask cluster at ``scheduler``, is opened and closed here.
+    """
     from tqdm import tqdm
 
     chains, out = plan(sweep_path)
@@ -273,25 +297,28 @@ def run_sweep(sweep_path: str | Path, workers: int | None = None, scheduler: str
     with sweep_lock(out):
         warm_kernels(chains)
         client = None
-        if scheduler is not None:
+        owned = executor is None
+        if owned and scheduler is not None:
             from distributed import Client
 
             client = Client(scheduler)
-            executor: Executor = client.get_executor()
-        else:
+            executor = client.get_executor()
+        elif owned:
             executor = local_pool(workers)
         total = sum(len(c) for c in chains)
         results: list[dict[str, Any]] = []
         try:
             with tqdm(total=total, unit="run", disable=None if progress is None else not progress,
                       desc=Path(sweep_path).stem) as bar:
-                futures = [executor.submit(run_chain, chain, str(out)) for chain in chains]
+                futures = [executor.submit(run_chain, chain, str(out))
+                           for chain in slowest_first(chains)]
                 for fut in as_completed(futures):
                     done = fut.result()
                     results.extend(done)
                     bar.update(len(done))
         finally:
-            executor.shutdown(wait=True)
+            if owned:
+                executor.shutdown(wait=True)
             if client is not None:
                 client.close()
         order = {spec.key: i for i, spec in enumerate(s for c in chains for s in c)}

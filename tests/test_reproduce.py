@@ -136,6 +136,13 @@ def test_quick_reproduction_writes_report_with_paper_values(quick_report):
     assert "eta_inf fcc2 0.2/2" in names and "Table V mean τ_sy/G0" in names
     assert any(n.startswith("eta at") and n.endswith("fcc2 (stress)") for n in names)
     assert "Table V (fcc2)" in text
+    # studies run concurrently, yet the report keeps the fixed order of its sections
+    sections = list(dict.fromkeys(r["section"] for r in data["rows"]))
+    firsts = [next(i for i, s in enumerate(sections) if s.startswith(p)) for p in
+              ("Table II: shear modulus", "Static yield", "Fig. 4, Table II", "Fig. 11",
+               "fcc2 transition against symmetry", "Table II, fcc2: the other rows")]
+    assert firsts == sorted(firsts)
+    assert set(data["study_wall_time_s"]) >= {"Tables III-V runs, fcc2", "Tables III-V report"}
 
 
 def test_quick_reproduction_reads_the_physics(quick_report):

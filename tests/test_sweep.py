@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from colloidkit.config import ConfigError
-from colloidkit.sweep import SweepError, plan, run_sweep, sweep_lock
+from colloidkit.sweep import SweepError, plan, run_sweep, slowest_first, sweep_lock
 
 BASE = {
     "lattice": {"kind": "fcc1", "phi": 0.3, "perturbation": 1e-3, "seed": 1},
@@ -41,6 +41,17 @@ def test_axes_expand_as_product_or_zip(tmp_path):
     zipped = _sweep(tmp_path, {"flow.shear_rate": [0.1, 0.2], "lattice.phi": [0.2, 0.3]},
                     combine="zip")
     assert len(plan(zipped)[0]) == 2
+
+
+def test_slowest_runs_are_submitted_first(tmp_path):
+    rates = _sweep(tmp_path, {"flow.shear_rate": [0.1, 1e-3, 1.0, 1e-2]})
+    order = [c[0].values["flow.shear_rate"] for c in slowest_first(plan(rates)[0])]
+    assert order == [1e-3, 1e-2, 0.1, 1.0]
+    mixed = _sweep(tmp_path, {"flow.mode": ["rate", "stress", "stress"],
+                              "flow.shear_rate": [1e-4, None, None],
+                              "flow.shear_stress": [None, 0.5, 0.05]}, combine="zip")
+    order = [c[0].values["flow.shear_stress"] for c in slowest_first(plan(mixed)[0])]
+    assert order == [0.05, 0.5, None]  # stress runs lead, nearest the yield stress first
 
 
 def test_invalid_point_is_rejected_before_any_run(tmp_path):

@@ -10,17 +10,19 @@ lifted to sums over every lattice point y = X n, n in Z^3 \\ {0}, with |y| < r_c
 with phi = (4 pi / 3) / |det X|. The pair function is chosen by an integer code dispatched inside
 the compiled driver, so every potential shares one driver and numba's on-disk cache.
 
-Cutoff. For a lattice point y with |y| >= r_c, every point z of its Voronoi cell has
-|y| >= |z| - rho (rho: covering radius), so for a decreasing majorant F of a term,
+Cutoff. Let p be half a lower bound on the shortest lattice vector (min_i |b*_i| / 2, the
+Gram-Schmidt lengths of the basis), so the balls B(y, p) about the lattice points are disjoint.
+The majorants F(r) = e^{-kappa (r - 2)} sum_k c_k r^k (k = -1..2, c_k >= 0) of each term are
+subharmonic for kappa r >= (k + 1 + sqrt(k + 1)), so kappa r >= 5 covers every k, and a
+subharmonic function at a point is at most its mean over a ball about that point. Summing over
+the disjoint balls of the points with |y| >= r_c (kappa (r_c - p) >= 5):
 
-    sum_{|y| >= r_c} F(|y|) <= (4 pi / v) int_{r_c - 2 rho}^inf (t + rho)^2 F(t) dt,
+    sum_{|y| >= r_c} F(|y|) <= (3 / p^3) int_{r_c - p}^inf t^2 F(t) dt.
 
-v = |det X|. The majorants are F(r) = e^{-kappa (r - 2)} sum_k c_k r^k (k = -1..2, c_k >= 0),
-decreasing once kappa r >= 2; rho is bounded by Babai's estimate (1/2) sqrt(sum |b*_i|^2). r_c is
-the smallest radius for which each tail is below ``tolerance`` times a lower bound of the sum it
-truncates: 2 phi u(l) for V and 2 phi (-u'(l)) l for trace n<xF> (l = shortest basis vector,
-which the sum contains). The Frobenius norm of the stress tail is at most its trace tail and
-|n<xF>|_F >= trace / sqrt 3. G0 has no sign-definite lower bound, so its tail is held below
+r_c is the smallest radius for which each tail is below ``tolerance`` times a lower bound of the
+sum it truncates: 2 phi u(l) for V and 2 phi (-u'(l)) l for trace n<xF> (l = shortest basis
+vector, which the sum contains). The Frobenius norm of the stress tail is at most its trace tail
+and |n<xF>|_F >= trace / sqrt 3. G0 has no sign-definite lower bound, so its tail is held below
 ``tolerance`` times the same stress-trace bound; ``tail_bounds`` reports all three tails.
 
 ``LatticeSumPotential`` is the Python face of the driver: a ``Potential`` that holds the validated
@@ -44,6 +46,8 @@ DERJAGUIN = 1
 
 SPHERE_VOLUME = 4.0 * math.pi / 3.0
 _LOG_SQRT3 = 0.5 * math.log(3.0)
+#: kappa r beyond which every majorant term r^k e^{-kappa r}, k <= 2, is subharmonic (> 3 + sqrt 3)
+SUBHARMONIC = 5.0
 
 
 @numba.njit(cache=True, inline="always")
@@ -94,7 +98,8 @@ def tail_coefficients(code: int, kappa: float) -> np.ndarray:
 
 @numba.njit(cache=True)
 def _geometry(x: np.ndarray) -> tuple[np.ndarray, float, float, float]:
-    """Row norms of X^-1, |det X|, covering-radius bound rho and shortest basis-vector length."""
+    """Row norms of X^-1, |det X|, packing radius bound p (disjoint balls) and shortest
+    basis-vector length."""
     c00 = x[1, 1] * x[2, 2] - x[1, 2] * x[2, 1]
     c01 = x[1, 2] * x[2, 0] - x[1, 0] * x[2, 2]
     c02 = x[1, 0] * x[2, 1] - x[1, 1] * x[2, 0]
@@ -110,16 +115,16 @@ def _geometry(x: np.ndarray) -> tuple[np.ndarray, float, float, float]:
     row_norms = np.empty(3)
     for i in range(3):
         row_norms[i] = math.sqrt(inv[i, 0] ** 2 + inv[i, 1] ** 2 + inv[i, 2] ** 2) / abs(det)
-    # Gram-Schmidt lengths |b*_i|^2 for Babai's covering-radius bound
+    # Gram-Schmidt lengths |b*_i|: every nonzero lattice vector is at least min_i |b*_i| long
     b = x.copy()
-    gs2 = 0.0
+    gs2 = math.inf
     for i in range(3):
         for j in range(i):
             bj2 = b[0, j] ** 2 + b[1, j] ** 2 + b[2, j] ** 2
             mu = (x[0, i] * b[0, j] + x[1, i] * b[1, j] + x[2, i] * b[2, j]) / bj2
             for a in range(3):
                 b[a, i] -= mu * b[a, j]
-        gs2 += b[0, i] ** 2 + b[1, i] ** 2 + b[2, i] ** 2
+        gs2 = min(gs2, b[0, i] ** 2 + b[1, i] ** 2 + b[2, i] ** 2)
     ell = math.inf
     for i in range(3):
         ell = min(ell, math.sqrt(x[0, i] ** 2 + x[1, i] ** 2 + x[2, i] ** 2))
@@ -127,15 +132,14 @@ def _geometry(x: np.ndarray) -> tuple[np.ndarray, float, float, float]:
 
 
 @numba.njit(cache=True)
-def _log_tails(coef: np.ndarray, kappa: float, det: float, rho: float, r_cut: float) -> np.ndarray:
-    """log of the three tail bounds (module docstring); requires kappa (r_cut - 2 rho) >= 2."""
-    lo = r_cut - 2.0 * rho
-    # K_m = e^{kappa lo} int_lo^inf t^m e^{-kappa t} dt, m = -1..4 (K_-1 bounded by 1/(kappa lo))
-    k_m = np.empty(6)
-    k_m[0] = 1.0 / (kappa * lo)
-    for m in range(5):
+def _log_tails(coef: np.ndarray, kappa: float, det: float, p: float, r_cut: float) -> np.ndarray:
+    """log of the three tail bounds (module docstring); requires kappa (r_cut - p) >= 5."""
+    lo = r_cut - p
+    # K_m = e^{kappa lo} int_lo^inf t^m e^{-kappa t} dt = sum_j m!/j! lo^j / kappa^(m-j+1), m = 1..4
+    k_m = np.empty(4)
+    for m in range(1, 5):
         total = 0.0
-        term = 1.0 / kappa ** (m + 1)  # j = 0 term of sum_j m!/j! lo^j / kappa^(m-j+1)
+        term = 1.0 / kappa ** (m + 1)  # the j = 0 term without its m!
         fact = 1.0
         for i in range(1, m + 1):
             fact *= i
@@ -144,15 +148,14 @@ def _log_tails(coef: np.ndarray, kappa: float, det: float, rho: float, r_cut: fl
             if j < m:
                 fact /= j + 1
                 term *= lo * kappa
-        k_m[m + 1] = total
+        k_m[m - 1] = total
     out = np.empty(3)
-    pref = math.log(SPHERE_VOLUME / det * 4.0 * math.pi / det) - kappa * (lo - 2.0)
-    weights = (rho * rho, 2.0 * rho, 1.0)  # (t + rho)^2 = rho^2 + 2 rho t + t^2
+    # phi (3 / p^3) e^{-kappa (lo - 2)} sum_k c_k K_{k+2}, phi = (4 pi / 3) / det
+    pref = math.log(SPHERE_VOLUME / det * 3.0 / p ** 3) - kappa * (lo - 2.0)
     for q in range(3):
         s = 0.0
         for k in range(4):
-            for j in range(3):
-                s += coef[q, k] * weights[j] * k_m[k + j]
+            s += coef[q, k] * k_m[k]
         out[q] = pref + math.log(s) if s > 0.0 else -math.inf
     return out
 
@@ -172,14 +175,14 @@ def cutoff_radius(
 ) -> float:
     """Smallest r_cut meeting the relative tolerance exp(log_tol) (module docstring) for V and
     n<xF>, and for G0 ``with_modulus`` (G0's tail decays slowest: it sets the radius)."""
-    _, det, rho, ell = _geometry(x)
+    _, det, p, ell = _geometry(x)
     log_u, log_f = _log_lower_bounds(code, kappa, ell)
     log_phi2 = math.log(2.0 * SPHERE_VOLUME / det)
     targets = np.array([log_tol + log_phi2 + log_u, log_tol + log_phi2 + log_f])
-    r = max(2.0 * rho + 2.0 / kappa, ell * (1.0 + 1e-9))
+    r = max(p + SUBHARMONIC / kappa, ell * (1.0 + 1e-9))
     # d(log tail)/dr lies in (-kappa, 0): the step deficit/kappa never overshoots the root
     for _ in range(200):
-        d = _deficit(_log_tails(coef, kappa, det, rho, r), targets, with_modulus)
+        d = _deficit(_log_tails(coef, kappa, det, p, r), targets, with_modulus)
         if d <= 0.0:
             break
         r += d / kappa + 1e-12 * r
@@ -189,10 +192,10 @@ def cutoff_radius(
 @numba.njit(cache=True)
 def tail_bounds(coef: np.ndarray, kappa: float, x: np.ndarray, r_cut: float) -> np.ndarray:
     """Upper bounds on the truncated tails of V, |n<xF>|_F and |G0| beyond r_cut."""
-    _, det, rho, _ = _geometry(x)
-    if kappa * (r_cut - 2.0 * rho) < 2.0:
+    _, det, p, _ = _geometry(x)
+    if kappa * (r_cut - p) < SUBHARMONIC:
         return np.full(3, math.inf)
-    return np.exp(_log_tails(coef, kappa, det, rho, r_cut))
+    return np.exp(_log_tails(coef, kappa, det, p, r_cut))
 
 
 @numba.njit(cache=True)

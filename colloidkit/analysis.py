@@ -108,9 +108,13 @@ def steady_state(boundaries: list[Boundary], blocks: int, tol: float,
     whole blocks removes them. ``keys`` (SUMMARY_KEYS names) are the quantities compared;
     agreement means |b_j - b_{j-1}| <= tol * scale, the scale being |mean| of that key, or
     for the normal stress differences max(|N1|, |N2|, NORMAL_FLOOR * |shear stress|). The
-    one-sigma uncertainty of each average is the larger of the standard error of the block
-    values and their mean's distance from the block before the window: a quantity still
-    drifting (one not in ``keys``) shows its drift there rather than a small spread.
+    one-sigma uncertainty of each average is the largest of the standard error of the block
+    values, their mean's distance from the block before the window (a quantity still drifting,
+    one not in ``keys``, shows its drift there rather than a small spread), and its distance
+    from the smooth-weighted average of all (blocks + 1) m cycles: blocks of m cycles on a
+    quasi-periodic orbit whose modulation period is not m cycles can agree closely with each
+    other yet miss the long-time mean (fcc2 at rate 1e-4: m = 19 against bursts every ~20.3
+    cycles); for a truly m-periodic orbit the two averages coincide.
     """
     keys = (keys,) if isinstance(keys, str) else tuple(keys)
     ncycles = len(boundaries) - 1
@@ -124,11 +128,13 @@ def steady_state(boundaries: list[Boundary], blocks: int, tol: float,
             continue
         start, end = boundaries[idx[1]], boundaries[idx[-1]]
         averages = window_averages(start, end)
+        smooth = weighted_averages(boundaries[idx[0]:])
         unc = {}
         for k in SUMMARY_KEYS:
             x = np.array([v[k] for v in vals[1:]])
             spread = float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else 0.0
-            unc[k] = max(spread, float(abs(x.mean() - vals[0][k])))
+            unc[k] = max(spread, float(abs(x.mean() - vals[0][k])),
+                         float(abs(smooth[k] - averages[k])))
         return SteadyState(averages, unc, m, blocks, start, end)
     return None
 

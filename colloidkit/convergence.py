@@ -1,8 +1,8 @@
 """Work-precision study of one scene: error of the time averages against run time, per knob.
 
 Two kinds of knob, two references (both at the tight settings ``REFERENCE``: integrator
-rtol 1e-10 / atol 1e-13, Ewald tolerance 1e-12, lattice-sum tolerance 1e-14, lubrication
-cutoff 6):
+rtol 1e-10 / atol 1e-13, Ewald tolerance 1e-12, lattice-sum tolerance 1e-14; the fixed window
+also at lubrication cutoff 6):
 
 * discretisation knobs (integrator and tolerance, Ewald and lattice-sum tolerances, lubrication
   cutoff) are varied one at a time from the tight settings and averaged over the same fixed
@@ -10,8 +10,9 @@ cutoff 6):
   fixed-window reference is their error alone, not a difference of averaging windows;
 * averaging knobs (``run.steady_tol``, ``run.cycles``) and all defaults together (the scene as
   configured) are compared with the long-window reference (``LONG_WINDOW`` times as many
-  cycles, integrator rtol 1e-8): their error includes the finite averaging window, the error a
-  user gets. Both references average the second half of their window with smooth weights
+  cycles, integrator rtol 1e-8, the scene's own lubrication cutoff): their error is that of the
+  finite averaging window plus the numerics, the error a user gets for the model configured.
+  Both references average the second half of their window with smooth weights
   (``analysis.unsteady_averages``), accurate for quasi-periodic motion.
 
 For each setting: relative error of the time-averaged shear stress, viscosity, N1, N2; wall
@@ -39,6 +40,8 @@ REFERENCE = {
     "integrator.rtol": 1e-10, "integrator.atol": 1e-13, "potential.tolerance": 1e-14,
 }
 HYDRO_REFERENCE = {"hydrodynamics.ewald_tol": 1e-12}
+#: Lubrication cutoff of the fixed-window reference (full SD); the long window keeps the scene's.
+REFERENCE_LUBRICATION_CUTOFF = 6.0
 #: A steady tolerance no run meets: the run goes to max_cycles and averages its second half.
 NEVER_STEADY = 1e-14
 #: The long-window reference runs this many times the study's window, at a tolerance whose
@@ -67,12 +70,14 @@ def settings(base: dict[str, Any], window: int = 60
     kind = base.get("hydrodynamics", {}).get("kind")
     has_ewald, has_lub = kind in ("stokesian", "far_field"), kind == "stokesian"
     tight = dict(REFERENCE, **(HYDRO_REFERENCE if has_ewald else {}))
-    if has_lub:
-        tight["hydrodynamics.lubrication_cutoff"] = 6.0
-    fixed = apply_settings(base, {**tight, "run.steady_tol": NEVER_STEADY,
-                                  "run.max_cycles": window})
+    # the long window keeps the scene's lubrication cutoff (a model choice, measured by its
+    # own fixed-window rows), so the averaging rows measure averaging alone
     long = apply_settings(base, {**tight, **LONG_INTEGRATOR, "run.steady_tol": NEVER_STEADY,
                                  "run.max_cycles": LONG_WINDOW * window})
+    if has_lub:
+        tight["hydrodynamics.lubrication_cutoff"] = REFERENCE_LUBRICATION_CUTOFF
+    fixed = apply_settings(base, {**tight, "run.steady_tol": NEVER_STEADY,
+                                  "run.max_cycles": window})
     out = [("reference", "fixed_window", "", fixed), ("reference", "long_window", "", long)]
     for knob, values in DISCRETISATION_KNOBS.items():
         if (knob.startswith("hydrodynamics.ewald") and not has_ewald) or (

@@ -36,6 +36,15 @@ def test_plan_separates_discretisation_and_averaging_knobs():
     assert plan[-1][0] == "defaults" and plan[-1][3] == SCENE
 
 
+def test_long_window_keeps_the_scenes_lubrication_cutoff():
+    """The cutoff is a model choice: only the fixed-window reference moves it (to 6)."""
+    full = {**SCENE, "hydrodynamics": {"kind": "stokesian", "lubrication_cutoff": 4.0}}
+    (_, _, _, fixed), (_, _, _, long) = settings(full, window=6)[:2]
+    assert fixed["hydrodynamics"]["lubrication_cutoff"] == 6.0
+    assert long["hydrodynamics"]["lubrication_cutoff"] == 4.0
+    assert long["hydrodynamics"]["ewald_tol"] == fixed["hydrodynamics"]["ewald_tol"] == 1e-12
+
+
 def test_study_writes_table_pareto_and_plot_with_errors_falling(tmp_path):
     cfg = tmp_path / "scene.yaml"
     cfg.write_text(yaml.safe_dump(SCENE))

@@ -67,3 +67,20 @@ def test_steady_keys_are_validated(base_config, builtin_registry):
     base_config["run"] = {"steady_keys": ["shear_stress", "N1", "N2"]}
     assert parse_config(base_config, builtin_registry).run.steady_keys == [
         "shear_stress", "N1", "N2"]
+
+
+def test_blocks_out_of_step_with_a_modulation_show_it_in_their_uncertainty():
+    """A quasi-periodic record (modulation period 20.3 cycles): blocks of m = 20 cycles agree to
+    1e-3, yet their mean misses the long-time mean by ~1e-3; the smooth-weighted average over
+    the same cycles sees the gap, the block spread does not."""
+    k = np.arange(600)
+    tau = 1.0 + 0.05 * np.exp(np.cos(2.0 * np.pi * k / 20.3))
+    record = _boundaries(tau, np.full(k.size, 0.5))
+    n, s = next((n, s) for n in range(5, k.size) if (s := steady_state(
+        record[:n + 1], 3, 1e-3, "shear_stress", max_multiplicity=32)) is not None)
+    assert s.multiplicity == 20
+    error = abs(s.averages["shear_stress"] - tau.mean())
+    blocks = tau[n - 60:n].reshape(3, 20).mean(axis=1)  # the window's three blocks
+    assert s.averages["shear_stress"] == pytest.approx(blocks.mean(), rel=1e-12)
+    assert error > 10 * blocks.std()  # the block spread alone would claim far too much
+    assert 0.5 * error < s.uncertainty["shear_stress"] < 2.0 * error

@@ -103,13 +103,42 @@ def prepare_output_dir(out: Path, force: bool) -> None:
                           f"a run needs at least {MIN_FREE_BYTES / 1e6:.0f} MB")
 
 
+#: Rows per vectorised block of ``x3_in_cell``.
+X3_BLOCK = 4096
+
+
 def x3_in_cell(lattices: np.ndarray) -> np.ndarray:
-    """x3 reduced into the base-plane cell for each stored lattice (NaN when unlayered)."""
-    out = np.full((len(lattices), 3), np.nan)
-    for i, x in enumerate(lattices):
-        frame = lat.layer_frame(x)
-        if frame is not None:
-            out[i] = frame[1]
+    """x3 reduced into the base-plane cell for each stored lattice (NaN when unlayered).
+
+    ``lattice.layer_frame`` of one row gives the layer frame as integer combinations of that
+    row's basis; the following rows reuse them (vectorised) while the frame's in-plane vectors
+    stay flat (exactly, up to round-off, under every motion that keeps the layers) and
+    Gauss-reduced, so that the cell search still finds the shortest in-plane part; then the
+    frame is recomputed. Same values as ``layer_frame`` row by row, but at a near-tie (x3 on a cell
+    edge) either of the two equally short representatives.
+    """
+    xs = np.asarray(lattices, dtype=float)
+    out = np.full((len(xs), 3), np.nan)
+    i = 0
+    while i < len(xs):
+        frame = lat.layer_frame(xs[i])
+        if frame is None:
+            i += 1
+            continue
+        in_plane, _ = frame
+        coords = np.rint(np.linalg.solve(xs[i], np.column_stack(frame)))
+        block = np.einsum("kij,jl->kil", xs[i:i + X3_BLOCK], coords)
+        scale = float(np.linalg.norm(in_plane, axis=0).min())
+        a, b = block[:, :, 0], block[:, :, 1]
+        flat = np.all(np.abs(block[:, 1, :2]) < 1e-9 * scale, axis=1)
+        reduced = 2.0 * np.abs(np.einsum("ki,ki->k", a, b)) <= np.minimum(
+            np.einsum("ki,ki->k", a, a), np.einsum("ki,ki->k", b, b))
+        ok = flat & reduced & (block[:, 1, 2] > 0.0)
+        m = len(ok) if ok.all() else max(int(np.argmin(ok)), 1)
+        shortest = float(np.linalg.norm(lat.shortest_vectors(xs[i])[0]))
+        out[i:i + m] = lat.reduce_into_cell(block[:m, :, :2], block[:m, :, 2],
+                                            1e-9 * shortest**2)
+        i += m
     return out
 
 

@@ -216,21 +216,30 @@ def layer_frame(lattice: np.ndarray, tol: float = 1e-9) -> tuple[np.ndarray, np.
     up = vecs[vecs[:, 1] > tol * scale]
     x3 = up[np.argmin(up[:, 1])].copy()
     in_plane = np.column_stack([a, b])
-    coeffs = np.linalg.lstsq(in_plane[[0, 2]], x3[[0, 2]], rcond=None)[0]
+    return in_plane, reduce_into_cell(in_plane[None], x3[None], 1e-9 * scale**2)[0]
+
+
+def reduce_into_cell(in_plane: np.ndarray, x3: np.ndarray, tie: float) -> np.ndarray:
+    """Each x3[k] (n,3) minus the in-plane lattice vector of in_plane[k] (n,3,2; columns
+    spanning the layer) that leaves the shortest in-plane (e1, e3) part.
+
+    The candidates are the 16 cell corners around x3's cell; ties within ``tie`` (units a^2;
+    fcc2's x3 sits on an edge of the base cell) go to the larger e3 and then e1 component, so
+    every basis of the lattice gives the same x3.
+    """
+    coeffs = np.linalg.solve(in_plane[:, [0, 2], :], x3[:, [0, 2], None])[..., 0]
     base = np.floor(coeffs)
-    # the shortest in-plane part; ties (fcc2's x3 sits on an edge of the base cell) go to the
-    # larger e3 and then e1 component, so every basis of the lattice gives the same x3
-    tie = 1e-9 * scale**2
     best = None
     for da, db in itertools.product((0, 1, -1, 2), repeat=2):
-        cand = x3 - in_plane @ (base + np.array([da, db]))
+        cand = x3 - np.einsum("kij,kj->ki", in_plane, base + np.array([da, db]))
         if best is None:
             best = cand
             continue
-        gain = (best[0] ** 2 + best[2] ** 2) - (cand[0] ** 2 + cand[2] ** 2)
-        if gain > tie or (abs(gain) <= tie and (cand[2], cand[0]) > (best[2], best[0])):
-            best = cand
-    return in_plane, best
+        gain = (best[:, 0] ** 2 + best[:, 2] ** 2) - (cand[:, 0] ** 2 + cand[:, 2] ** 2)
+        later = (cand[:, 2] > best[:, 2]) | ((cand[:, 2] == best[:, 2]) & (cand[:, 0] > best[:, 0]))
+        take = (gain > tie) | ((np.abs(gain) <= tie) & later)
+        best = np.where(take[:, None], cand, best)
+    return best
 
 
 def strain_period(lattice: np.ndarray) -> float | None:

@@ -111,3 +111,31 @@ def test_layer_frame_puts_x3_in_the_base_cell():
     shifted = x.copy()
     shifted[:, 2] += 5 * x[:, 0] - 3 * x[:, 1]
     assert np.allclose(lat.layer_frame(shifted)[1], x3)
+
+
+@pytest.mark.parametrize(("kind", "constraint"), [("fcc2", "base"), ("bcc", "no_normal")])
+def test_x3_series_matches_layer_frame_row_by_row(kind, constraint):
+    """The vectorised x3_in_cell of a run's stored lattices (sheared, normal motions, basis
+    reductions) gives layer_frame's x3 row by row; at a near-tie (x3 on a cell edge) either of
+    the two equally short representatives may come out."""
+    from colloidkit.config import parse_config
+    from colloidkit.io import x3_in_cell
+    from colloidkit.runner import integrate
+
+    config = parse_config({
+        "lattice": {"kind": kind, "phi": 0.33, "perturbation": 1e-3, "seed": 1},
+        "potential": {"kind": "debye_huckel", "kappa": 2.0},
+        "hydrodynamics": {"kind": "dilute"}, "constraint": {"kind": constraint},
+        "flow": {"mode": "rate", "shear_rate": 0.05}, "run": {"max_cycles": 4},
+        "output": {"timeseries": True}})
+    xs = integrate(config).series["X"]
+    fast = x3_in_cell(xs)
+    slow = np.array([lat.layer_frame(x)[1] for x in xs])
+    differ = np.abs(fast - slow).max(axis=1) > 1e-12
+    assert differ.mean() < 0.01
+    np.testing.assert_allclose(_in_plane_sq(fast[differ]), _in_plane_sq(slow[differ]), rtol=1e-8)
+    np.testing.assert_allclose(fast[:, 1], slow[:, 1], rtol=1e-12)
+
+
+def _in_plane_sq(v: np.ndarray) -> np.ndarray:
+    return v[:, 0] ** 2 + v[:, 2] ** 2

@@ -110,7 +110,7 @@ X3_BLOCK = 4096
 def x3_in_cell(lattices: np.ndarray) -> np.ndarray:
     """x3 reduced into the base-plane cell for each stored lattice (NaN when unlayered).
 
-    ``lattice.layer_frame`` of one row gives the layer frame as integer combinations of that
+    ``lattice.layer_frame_and_tie`` of one row gives the layer frame as integer combinations of that
     row's basis; the following rows reuse them (vectorised) while the frame's in-plane vectors
     stay flat (exactly, up to round-off, under every motion that keeps the layers) and
     Gauss-reduced, so that the cell search still finds the shortest in-plane part; then the
@@ -121,12 +121,12 @@ def x3_in_cell(lattices: np.ndarray) -> np.ndarray:
     out = np.full((len(xs), 3), np.nan)
     i = 0
     while i < len(xs):
-        frame = lat.layer_frame(xs[i])
+        frame = lat.layer_frame_and_tie(xs[i])
         if frame is None:
             i += 1
             continue
-        in_plane, _ = frame
-        coords = np.rint(np.linalg.solve(xs[i], np.column_stack(frame)))
+        in_plane, x3, tie = frame
+        coords = np.rint(np.linalg.solve(xs[i], np.column_stack([in_plane, x3])))
         block = np.einsum("kij,jl->kil", xs[i:i + X3_BLOCK], coords)
         scale = float(np.linalg.norm(in_plane, axis=0).min())
         a, b = block[:, :, 0], block[:, :, 1]
@@ -135,9 +135,7 @@ def x3_in_cell(lattices: np.ndarray) -> np.ndarray:
             np.einsum("ki,ki->k", a, a), np.einsum("ki,ki->k", b, b))
         ok = flat & reduced & (block[:, 1, 2] > 0.0)
         m = len(ok) if ok.all() else max(int(np.argmin(ok)), 1)
-        shortest = float(np.linalg.norm(lat.shortest_vectors(xs[i])[0]))
-        out[i:i + m] = lat.reduce_into_cell(block[:m, :, :2], block[:m, :, 2],
-                                            1e-9 * shortest**2)
+        out[i:i + m] = lat.reduce_into_cell(block[:m, :, :2], block[:m, :, 2], tie)
         i += m
     return out
 

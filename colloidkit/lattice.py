@@ -204,6 +204,14 @@ def layer_frame(lattice: np.ndarray, tol: float = 1e-9) -> tuple[np.ndarray, np.
     base layer around the reference particle (the closest such particle). None when the lattice
     has no layers normal to e2.
     """
+    found = layer_frame_and_tie(lattice, tol)
+    return None if found is None else found[:2]
+
+
+def layer_frame_and_tie(lattice: np.ndarray, tol: float = 1e-9
+                        ) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """``layer_frame`` plus the tie tolerance of its cell reduction (``reduce_into_cell``):
+    1e-9 times the squared shortest lattice vector, units a^2."""
     vecs = shortest_vectors(lattice, span=3)
     scale = np.linalg.norm(vecs[0])
     flat = vecs[np.abs(vecs[:, 1]) < tol * scale]
@@ -216,7 +224,8 @@ def layer_frame(lattice: np.ndarray, tol: float = 1e-9) -> tuple[np.ndarray, np.
     up = vecs[vecs[:, 1] > tol * scale]
     x3 = up[np.argmin(up[:, 1])].copy()
     in_plane = np.column_stack([a, b])
-    return in_plane, reduce_into_cell(in_plane[None], x3[None], 1e-9 * scale**2)[0]
+    tie = 1e-9 * float(scale) ** 2
+    return in_plane, reduce_into_cell(in_plane[None], x3[None], tie)[0], tie
 
 
 def reduce_into_cell(in_plane: np.ndarray, x3: np.ndarray, tie: float) -> np.ndarray:

@@ -210,7 +210,8 @@ def test_truncation_bound_covers_the_dropped_tail(cls, kind, phi, kappa):
         v_far, s_far, g_far = lattice_sum(pot.code, kappa, x, err.r_cut + 12.0 / kappa)
         assert abs(v_far - v) <= err.energy
         assert np.linalg.norm(s_far - s) <= err.stress
-        assert abs(g_far - g0) <= err.modulus
+        if with_modulus:  # the time loop's sums skip G0
+            assert abs(g_far - g0) <= err.modulus
         assert err.energy_rel < pot.params.tolerance
         assert err.stress_rel < pot.params.tolerance
     assert err.modulus_rel < 1e2 * pot.params.tolerance

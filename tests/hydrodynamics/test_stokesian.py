@@ -12,10 +12,15 @@ from colloidkit_builtin.hydrodynamics.stokesian import (
     OverlapError,
     Stokesian,
     far_field_pair_table,
+    lubrication_tables,
     pair_scalars_from_matrix,
     resistance_te,
 )
-from colloidkit_builtin.hydrodynamics.stokesian_kernels import far_field_scalars_into
+from colloidkit_builtin.hydrodynamics.stokesian_kernels import (
+    far_field_scalars_into,
+    lubrication_correction,
+)
+from colloidkit_builtin.hydrodynamics.twosphere.assemble import pair_resistance_matrix
 from colloidkit_builtin.hydrodynamics.twosphere.table import resistance_scalars
 
 
@@ -93,6 +98,42 @@ def test_lubrication_raises_the_viscosity_and_converges_with_cutoff():
     assert values[0] > far
     assert abs(values[1] - values[0]) < 0.01 * values[0]  # the default cutoff is within 1%
     assert abs(values[2] - values[1]) < 0.2 * abs(values[1] - values[0])
+
+
+def _lubrication_every_image(cell, pos, s_cut):
+    """Brute-force sum of R2B - R2B_inf over every ordered pair and image (the oracle)."""
+    tables = lubrication_tables()
+    ff = tables[-3:]
+    n = len(pos)
+    out = np.zeros((11 * n, 11 * n))
+    far = np.empty(22)
+    rng = range(-6, 7)
+    for a in range(n):
+        for b in range(n):
+            for img in np.array(np.meshgrid(rng, rng, rng)).reshape(3, -1).T:
+                rvec = pos[b] - pos[a] + cell @ img
+                r = np.linalg.norm(rvec)
+                if (a == b and not img.any()) or r >= s_cut:
+                    continue
+                far_field_scalars_into(r, far, *ff)
+                dr = pair_resistance_matrix(rvec, resistance_scalars(np.array([r]))[0] - far)
+                out[11 * a:11 * a + 11, 11 * a:11 * a + 11] += dr[:11, :11]
+                out[11 * a:11 * a + 11, 11 * b:11 * b + 11] += dr[:11, 11:]
+    return out
+
+
+@pytest.mark.parametrize("n", [1, 2])
+def test_lubrication_correction_equals_the_sum_over_every_image(n):
+    """The kernel visits half of each particle's own images (inversion parity) and fills one
+    block for them; a skewed cell with one or two particles against the plain sum."""
+    rng = np.random.default_rng(11)
+    cell = lat.build("fcc2", 0.3 / n) @ (np.eye(3) + 0.15 * rng.standard_normal((3, 3)))
+    pos = np.zeros((1, 3)) if n == 1 else np.array([[0.0, 0.0, 0.0], cell @ [0.4, 0.5, 0.45]])
+    got, r_min = lubrication_correction(cell, pos, 5.0, *lubrication_tables())
+    want = _lubrication_every_image(cell, pos, 5.0)
+    assert r_min > 2.0
+    assert np.abs(want).max() > 1.0  # pairs inside the cutoff contribute
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-11 * np.abs(want).max())
 
 
 def test_overlapping_spheres_are_refused():

@@ -15,6 +15,7 @@ from colloidkit_builtin.hydrodynamics.twosphere import (
     pair_resistance_matrix,
     pair_resistance_matrix_nb,
     resistance_scalars,
+    sphere_one_blocks_nb,
     table_metadata,
 )
 from colloidkit_builtin.hydrodynamics.twosphere import series as ser
@@ -242,6 +243,21 @@ def test_numba_assembler_equals_reference():
             pair_resistance_matrix_nb(rvec, sc), pair_resistance_matrix(rvec, sc),
             rtol=1e-12, atol=1e-12,
         )
+
+
+def test_sphere_one_blocks_are_rows_of_the_pair_matrix():
+    rng = np.random.default_rng(8)
+    for s in (2.001, 2.7, 6.0):
+        rvec = s * _random_unit(rng)
+        sc = resistance_scalars(np.array([s]))[0]
+        full = pair_resistance_matrix(rvec, sc)
+        r11, r12 = sphere_one_blocks_nb(rvec, sc, False)
+        np.testing.assert_allclose(r11, full[:11, :11], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(r12, full[:11, 11:], rtol=1e-12, atol=1e-12)
+        both, zero = sphere_one_blocks_nb(rvec, sc, True)
+        np.testing.assert_allclose(both, full[:11, :11] + full[:11, 11:], rtol=1e-12,
+                                   atol=1e-12)
+        assert not zero.any()
 
 
 def test_pair_matrix_tends_to_single_sphere_blocks():

@@ -200,9 +200,10 @@ def tail_bounds(coef: np.ndarray, kappa: float, x: np.ndarray, r_cut: float) -> 
 
 @numba.njit(cache=True)
 def lattice_sum(
-    code: int, kappa: float, x: np.ndarray, r_cut: float
+    code: int, kappa: float, x: np.ndarray, r_cut: float, with_modulus: bool = True
 ) -> tuple[float, np.ndarray, float]:
-    """V, n<xF> (3x3) and G0 over lattice points 0 < |X n| < r_cut, in one pass.
+    """V, n<xF> (3x3) and G0 over lattice points 0 < |X n| < r_cut, in one pass (G0 = 0
+    unless ``with_modulus``).
 
     Integer bounds |n_i| <= r_cut |row i of X^-1| hold for any basis; along n3 only the points
     inside the sphere are visited. Points n and -n contribute equally, so half are summed.
@@ -247,8 +248,9 @@ def lattice_sum(
                 s[3] += f * y0 * y1
                 s[4] += f * y0 * y2
                 s[5] += f * y1 * y2
-                p = y0 * y1
-                g0 += (d2u + f) * p * p / r2 - f * y1 * y1
+                if with_modulus:
+                    p = y0 * y1
+                    g0 += (d2u + f) * p * p / r2 - f * y1 * y1
     w = 2.0 * SPHERE_VOLUME / det
     stress = np.empty((3, 3))
     stress[0, 0], stress[1, 1], stress[2, 2] = w * s[0], w * s[1], w * s[2]
@@ -263,10 +265,10 @@ def converged_sum(
     code: int, kappa: float, log_tol: float, coef: np.ndarray, x: np.ndarray,
     with_modulus: bool = True,
 ) -> tuple[float, np.ndarray, float, float]:
-    """``lattice_sum`` at ``cutoff_radius``: (V, n<xF>, G0, r_cut) in one compiled call; G0
-    meets the tolerance only ``with_modulus``."""
+    """``lattice_sum`` at ``cutoff_radius``: (V, n<xF>, G0, r_cut) in one compiled call; G0 is
+    summed (and meets the tolerance) only ``with_modulus``."""
     r_cut = cutoff_radius(code, kappa, log_tol, coef, x, with_modulus)
-    v, s, g0 = lattice_sum(code, kappa, x, r_cut)
+    v, s, g0 = lattice_sum(code, kappa, x, r_cut, with_modulus)
     return v, s, g0, r_cut
 
 

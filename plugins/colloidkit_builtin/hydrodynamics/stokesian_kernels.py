@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 from colloidkit_builtin.hydrodynamics._ewald_kernels import ewald_mobility
-from colloidkit_builtin.hydrodynamics.twosphere.assemble import pair_resistance_matrix_nb
+from colloidkit_builtin.hydrodynamics.twosphere.assemble import sphere_one_blocks_nb
 from colloidkit_builtin.hydrodynamics.twosphere.table import interpolate_scalars_into
 
 
@@ -31,12 +31,18 @@ def far_field_scalars_into(s: float, out: np.ndarray, s0: float, inv_h: float,
         out[j] = ((coef[i, 0, j] * d + coef[i, 1, j]) * d + coef[i, 2, j]) * d + coef[i, 3, j]
 
 
+#: Inversion parity of the 11 generalised components (U odd; Omega, E even).
+_PARITY = np.array([-1.0, -1.0, -1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+
+
 @numba.njit(cache=True)
 def lubrication_correction(cell, positions, s_cut, x0, inv_dx, coef, lub, contact, afar, s_max,
                            ff_s0, ff_inv_h, ff_coef):
     """Sum of R2B - R2B_inf over pairs within s_cut (11N x 11N) and the closest distance.
 
     Returns (dR, r_min); r_min <= 2 means two spheres overlap (dR is then meaningless).
+    A particle's own images n and -n add P C P and C (P the inversion parity of the
+    components), so only the images with n lexicographically positive are visited for them.
     """
     n = positions.shape[0]
     out = np.zeros((11 * n, 11 * n))
@@ -50,11 +56,12 @@ def lubrication_correction(cell, positions, s_cut, x0, inv_dx, coef, lub, contac
     rvec = np.empty(3)
     r_min = np.inf
     for a in range(n):
+        own = np.zeros((11, 11))
         for b in range(n):
             for i in range(-bounds[0], bounds[0] + 1):
                 for j in range(-bounds[1], bounds[1] + 1):
                     for k in range(-bounds[2], bounds[2] + 1):
-                        if a == b and i == 0 and j == 0 and k == 0:
+                        if a == b and (i < 0 or (i == 0 and (j < 0 or (j == 0 and k <= 0)))):
                             continue
                         for c in range(3):
                             rvec[c] = (positions[b, c] - positions[a, c] + cell[c, 0] * i
@@ -71,11 +78,17 @@ def lubrication_correction(cell, positions, s_cut, x0, inv_dx, coef, lub, contac
                         far_field_scalars_into(r, far, ff_s0, ff_inv_h, ff_coef)
                         for m in range(22):
                             exact[m] -= far[m]
-                        block = pair_resistance_matrix_nb(rvec, exact)
+                        first, second = sphere_one_blocks_nb(rvec, exact, a == b)
                         for p in range(11):
                             for q in range(11):
-                                out[11 * a + p, 11 * a + q] += block[p, q]
-                                out[11 * a + p, 11 * b + q] += block[p, 11 + q]
+                                if a == b:
+                                    own[p, q] += first[p, q]
+                                else:
+                                    out[11 * a + p, 11 * a + q] += first[p, q]
+                                    out[11 * a + p, 11 * b + q] += second[p, q]
+        for p in range(11):
+            for q in range(11):
+                out[11 * a + p, 11 * a + q] += own[p, q] * (1.0 + _PARITY[p] * _PARITY[q])
     return out, r_min
 
 

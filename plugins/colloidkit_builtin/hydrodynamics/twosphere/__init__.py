@@ -9,6 +9,7 @@ The series machinery (`series`, `recurrences`) is only needed to regenerate the 
 from colloidkit_builtin.hydrodynamics.twosphere.assemble import (
     pair_resistance_matrix,
     pair_resistance_matrix_nb,
+    sphere_one_blocks_nb,
 )
 from colloidkit_builtin.hydrodynamics.twosphere.asymptotic import (
     CONTACT_CONSTANTS,
@@ -36,4 +37,5 @@ __all__ = [
     "table_metadata",
     "pair_resistance_matrix",
     "pair_resistance_matrix_nb",
+    "sphere_one_blocks_nb",
 ]

@@ -30,7 +30,12 @@ import numpy as np
 
 from colloidkit.tensors import BASIS
 
-__all__ = ["pair_resistance_matrix", "pair_resistance_matrix_nb", "scalar_blocks"]
+__all__ = [
+    "pair_resistance_matrix",
+    "pair_resistance_matrix_nb",
+    "scalar_blocks",
+    "sphere_one_blocks_nb",
+]
 
 _SCALE = (6.0 * np.pi, 4.0 * np.pi, 8.0 * np.pi, 4.0 * np.pi, 8.0 * np.pi, 20.0 * np.pi / 3.0)
 _EPS = np.zeros((3, 3, 3))
@@ -227,3 +232,33 @@ def pair_resistance_matrix_nb(rvec: np.ndarray, scalars22: np.ndarray) -> np.nda
     _fill_block(out, 11, 0, d, s21, s12, v, w, dxw, ww)
     _fill_block(out, 11, 11, d, s22, s22, v, w, dxw, ww)
     return out
+
+
+@numba.njit(cache=True)
+def sphere_one_blocks_nb(rvec: np.ndarray, scalars22: np.ndarray, self_image: bool
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """Sphere 1's rows of `pair_resistance_matrix_nb`: (R^11, R^12), each 11x11.
+
+    With ``self_image`` sphere 2 is a periodic image of sphere 1, so both blocks act on the
+    same velocities: returns (R^11 + R^12, zeros) from one block fill (the blocks are linear in
+    the scalars, and R^12's transposed entries use the (2, 1) scalars).
+    """
+    r = np.sqrt(rvec[0] ** 2 + rvec[1] ** 2 + rvec[2] ** 2)
+    d = rvec / r
+    s11 = np.empty(11)
+    s12 = np.empty(11)
+    s21 = np.empty(11)
+    for k in range(11):
+        sign = -1.0 if (k == 2 or k == 5 or k == 6) else 1.0  # Y^B, X^G, Y^G are odd in d
+        s11[k] = scalars22[2 * k]
+        s12[k] = scalars22[2 * k + 1]
+        s21[k] = sign * s12[k]
+    v, w, dxw, ww = _structures(d)
+    first = np.empty((11, 11))
+    second = np.zeros((11, 11))
+    if self_image:
+        _fill_block(first, 0, 0, d, s11 + s12, s11 + s21, v, w, dxw, ww)
+    else:
+        _fill_block(first, 0, 0, d, s11, s11, v, w, dxw, ww)
+        _fill_block(second, 0, 0, d, s12, s21, v, w, dxw, ww)
+    return first, second

@@ -59,8 +59,12 @@ def unfused_instant(scene, lattice: np.ndarray) -> Instant:
     e = 0.5 * (g + g.T)
     dissipation = float(t_vec @ e_vec)
     energy_rate = -float(np.sum(nxf * e))
-    return Instant(rate, g, hyd - nxf, hyd, nxf, energy, dissipation + energy_rate,
-                   dissipation, energy_rate)
+    stress = hyd - nxf
+    quadratures = [rate, stress[0, 0], stress[1, 1], stress[2, 2], stress[0, 1], stress[0, 2],
+                   stress[1, 2], hyd[0, 1], -nxf[0, 1], dissipation + energy_rate, dissipation]
+    state_rate = np.concatenate([(g @ lattice).ravel(), quadratures])
+    return Instant(rate, g, stress, hyd, nxf, energy, dissipation + energy_rate,
+                   dissipation, energy_rate, state_rate)
 
 
 def main() -> None:

@@ -47,12 +47,15 @@ def electrostatic_rate_of_strain(resistance: np.ndarray, nxf: np.ndarray) -> np.
 
 @numba.njit(cache=True)
 def flow_response(resistance: np.ndarray, nxf: np.ndarray, relaxation: np.ndarray,
-                  stress_controlled: bool, control: float):
-    """Shear rate, G, S, T, Phi and dV/dt for G = rate e1 e2^T + relaxation (eqs. 8, 11, 17).
+                  stress_controlled: bool, control: float, lattice: np.ndarray):
+    """Shear rate, G, S, T, Phi, dV/dt and dy/dt for G = rate e1 e2^T + relaxation
+    (eqs. 7, 8, 11, 17).
 
     ``control`` is the shear rate, or with ``stress_controlled`` the shear stress S12 (S is
     affine in the rate, so the rate meeting it is found exactly).
-    Returns (rate, G, S, T, Phi = T:E, dV/dt = -n<xF>:E).
+    Returns (rate, G, S, T, Phi = T:E, dV/dt = -n<xF>:E, dy/dt), dy/dt of the ODE state
+    y = [X.ravel(), Q] (``colloidkit.simulation``): (G X).ravel(), then the rates of
+    QUADRATURES in their order.
     """
     relax5 = _to_vec5(relaxation)
     t_relax = resistance @ relax5
@@ -75,4 +78,19 @@ def flow_response(resistance: np.ndarray, nxf: np.ndarray, relaxation: np.ndarra
     for i in range(3):
         for j in range(3):
             energy_rate -= nxf[i, j] * 0.5 * (g[i, j] + g[j, i])
-    return rate, g, stress, hyd, dissipation, energy_rate
+    dy = np.empty(20)
+    for i in range(3):
+        for j in range(3):
+            acc = 0.0
+            for m in range(3):
+                acc += g[i, m] * lattice[m, j]
+            dy[3 * i + j] = acc
+    # QUADRATURES: strain, S11, S22, S33, S12, S13, S23, T12, tau_el, W, Phi
+    dy[9] = rate
+    dy[10], dy[11], dy[12] = stress[0, 0], stress[1, 1], stress[2, 2]
+    dy[13], dy[14], dy[15] = stress[0, 1], stress[0, 2], stress[1, 2]
+    dy[16] = hyd[0, 1]
+    dy[17] = -nxf[0, 1]
+    dy[18] = dissipation + energy_rate
+    dy[19] = dissipation
+    return rate, g, stress, hyd, dissipation, energy_rate, dy

@@ -155,11 +155,8 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
         key = np.asarray(yy, dtype=float).tobytes()
         if key == last[0]:
             return last[1].copy(), last[2]
-        lattice = yy[:9].reshape(3, 3)
-        inst = scene.instant(lattice)
-        dy = np.empty_like(yy)
-        dy[:9] = (inst.velocity_gradient @ lattice).ravel()
-        dy[9:] = inst.quadrature_rates()
+        inst = scene.instant(yy[:9].reshape(3, 3))
+        dy = inst.state_rate.copy()
         if remember:
             last[:] = key, dy.copy(), inst
         return dy, inst

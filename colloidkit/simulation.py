@@ -53,12 +53,11 @@ class Instant:
     work_rate: float  # W = S:E
     dissipation_rate: float  # Phi = T:E
     energy_rate: float  # dV/dt = -n<xF>:E
+    state_rate: np.ndarray  # dy/dt for y = [X.ravel(), Q]: (G X).ravel(), quadrature rates
 
     def quadrature_rates(self) -> np.ndarray:
-        s = self.stress
-        return np.array([self.shear_rate, s[0, 0], s[1, 1], s[2, 2], s[0, 1], s[0, 2], s[1, 2],
-                         self.hydrodynamic_stress[0, 1], -self.electrostatic_stress[0, 1],
-                         self.work_rate, self.dissipation_rate])
+        """d/dt of the integrals in ``QUADRATURES``, in that order."""
+        return self.state_rate[9:]
 
 
 @dataclass
@@ -93,16 +92,12 @@ class Scene:
         r5 = np.ascontiguousarray(self.resistance(lattice), dtype=float)
         exf = kernels.electrostatic_rate_of_strain(r5, nxf)
         relax = np.ascontiguousarray(self.constraint.relaxation(exf), dtype=float)
-        rate, g, stress, hyd, dissipation, energy_rate = kernels.flow_response(
-            r5, nxf, relax, mode == "stress", float(control))
+        rate, g, stress, hyd, dissipation, energy_rate, dy = kernels.flow_response(
+            r5, nxf, relax, mode == "stress", float(control),
+            np.ascontiguousarray(lattice, dtype=float))
         return Instant(rate, g, stress, hyd, nxf, energy, dissipation + energy_rate,
-                       dissipation, energy_rate)
+                       dissipation, energy_rate, dy)
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         """dy/dt for y = [X.ravel(), Q]: dX/dt = G X (eq. 7) and dQ/dt = the quadrature rates."""
-        lattice = y[:9].reshape(3, 3)
-        inst = self.instant(lattice)
-        out = np.empty_like(y)
-        out[:9] = (inst.velocity_gradient @ lattice).ravel()
-        out[9:] = inst.quadrature_rates()
-        return out
+        return self.instant(y[:9].reshape(3, 3)).state_rate.copy()

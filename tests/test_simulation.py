@@ -128,3 +128,25 @@ def test_ensemble_without_a_kick_is_refused(base_config, builtin_registry):
     base_config["run"] = {"ensemble": 2}
     with pytest.raises(ConfigError, match="run.ensemble"):
         parse_config(base_config, builtin_registry)
+
+
+@pytest.mark.parametrize("flow", [{"mode": "rate", "shear_rate": 0.02},
+                                  {"mode": "stress", "shear_stress": 0.05}])
+def test_state_rate_is_G_X_then_the_quadrature_rates_in_their_order(base_config,
+                                                                    builtin_registry, flow):
+    from colloidkit.simulation import QUADRATURES
+
+    scene = _scene(base_config, builtin_registry, **flow)
+    x = _distorted()
+    inst = scene.instant(x)
+    assert np.allclose(inst.state_rate[:9], (inst.velocity_gradient @ x).ravel(), rtol=1e-14,
+                       atol=1e-16)
+    s, t = inst.stress, inst.hydrodynamic_stress
+    expected = {"strain": inst.shear_rate, "S11": s[0, 0], "S22": s[1, 1], "S33": s[2, 2],
+                "S12": s[0, 1], "S13": s[0, 2], "S23": s[1, 2], "T12": t[0, 1],
+                "tau_el": -inst.electrostatic_stress[0, 1], "W": inst.work_rate,
+                "Phi": inst.dissipation_rate}
+    assert list(expected) == list(QUADRATURES)
+    assert np.array_equal(inst.quadrature_rates(), np.array(list(expected.values())))
+    y = np.concatenate([x.ravel(), np.zeros(len(QUADRATURES))])
+    assert np.array_equal(scene.rhs(0.0, y), inst.state_rate)

@@ -9,9 +9,12 @@ its quasi-static path at low shear rates) it takes steps limited by accuracy, no
 with a symmetry keeps it to round-off (an implicit method's Newton iterates, built on a
 finite-difference Jacobian, do not).
 
-The spectral radius rho of the Jacobian sets s; it comes from ``jac`` (a callable, e.g. the
-runner's finite-difference Jacobian, refreshed every ``RHO_REFRESH`` steps and after a
-rejection) or, without one, from a nonlinear power iteration on ``fun``.
+The spectral radius rho of the Jacobian sets s. It is refreshed every ``RHO_REFRESH`` steps
+and after a rejection by a nonlinear power iteration on ``fun`` started from the previous
+dominant direction (SSV's RKC does the same), which usually settles in two or three
+evaluations; ``jac`` (a callable, e.g. the runner's finite-difference Jacobian), when given,
+sets the first estimate and any that the power iteration fails to settle in
+``POWER_ITERATIONS``.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import functools
 import math
 from collections.abc import Callable
 
+import numba
 import numpy as np
 
 from colloidkit.integrators.base import (
@@ -39,6 +43,8 @@ STABILITY_SLOPE = 0.653
 #: Safety on the spectral radius estimate, and how often it is refreshed (accepted steps).
 RHO_SAFETY = 1.2
 RHO_REFRESH = 25
+#: Power iterations per refresh before falling back on ``jac`` (if given; else at most 20).
+POWER_ITERATIONS = 8
 MAX_STAGES = 400
 MAX_REJECTIONS = 50
 
@@ -92,6 +98,18 @@ def chebyshev_coefficients(s: int) -> tuple[np.ndarray, ...]:
     return out
 
 
+@numba.njit(cache=True)
+def chebyshev_stage(y: np.ndarray, prev: np.ndarray, prev2: np.ndarray, fj: np.ndarray,
+                    f0: np.ndarray, mu: float, nu: float, mu_h: float, gamma_h: float
+                    ) -> np.ndarray:
+    """One RKC stage: (1 - mu - nu) y + mu prev + nu prev2 + mu_h fj + gamma_h f0."""
+    out = np.empty_like(y)
+    c0 = 1.0 - mu - nu
+    for i in range(y.size):
+        out[i] = c0 * y[i] + mu * prev[i] + nu * prev2[i] + mu_h * fj[i] + gamma_h * f0[i]
+    return out
+
+
 def stability_interval(s: int) -> float:
     """beta(s) = (1 + w0) / w1: the damped s-stage scheme is stable on [-beta(s), 0]
     (~STABILITY_SLOPE * s^2 for large s)."""
@@ -137,28 +155,41 @@ class RKCStepper(BaseStepper):
         )
         self._jac = jac
         self._h_abs = self._start_explicit(first_step, 2)
-        self.spectral_radius = self._estimate_rho()
+        self._direction: np.ndarray | None = None
+        self.spectral_radius = self._jacobian_rho() if jac is not None else self._estimate_rho()
         self._since_rho = 0
         self.stages = 0
 
+    def _jacobian_rho(self) -> float:
+        """RHO_SAFETY times the largest |eigenvalue| of ``jac``; its eigenvector starts the
+        next power iteration."""
+        J = np.asarray(self._jac(self.t, self._y.reshape(self._shape)), dtype=float)
+        values, vectors = np.linalg.eig(J)
+        k = int(np.argmax(np.abs(values)))
+        self._direction = np.ascontiguousarray(np.real(vectors[:, k]) + np.imag(vectors[:, k]))
+        return RHO_SAFETY * float(np.abs(values[k]))
+
     def _estimate_rho(self) -> float:
-        """RHO_SAFETY times the largest |eigenvalue| of the Jacobian (or a power-iteration
-        estimate of it)."""
-        if self._jac is not None:
-            J = np.asarray(self._jac(self.t, self._y.reshape(self._shape)), dtype=float)
-            return RHO_SAFETY * float(np.max(np.abs(np.linalg.eigvals(J))))
+        """RHO_SAFETY times a power-iteration estimate of the largest |eigenvalue| of the
+        Jacobian, from the last dominant direction (``jac`` if it does not settle)."""
         y, f = self._y, self._f
-        v = f if np.any(f) else np.ones_like(y)
+        v = self._direction
+        if v is None or not np.any(v):
+            v = f if np.any(f) else np.ones_like(y)
+        eps = math.sqrt(np.finfo(float).eps) * max(float(np.linalg.norm(y)), 1.0)
         rho = 0.0
-        for _ in range(20):
-            eps = math.sqrt(np.finfo(float).eps) * max(float(np.linalg.norm(y)), 1.0)
+        for _ in range(POWER_ITERATIONS if self._jac is not None else 20):
             dv = v * (eps / max(float(np.linalg.norm(v)), 1e-300))
             w = self._fun(self.t, y + dv) - f
             new = float(np.linalg.norm(w)) / eps
+            v = w if np.any(w) else v
             if rho and abs(new - rho) <= 0.01 * new:
-                rho = new
-                break
-            rho, v = new, w if np.any(w) else v
+                self._direction = v
+                return RHO_SAFETY * new
+            rho = new
+        if self._jac is not None:
+            return self._jacobian_rho()
+        self._direction = v
         return RHO_SAFETY * rho
 
     def _trial(self, h: float) -> tuple[np.ndarray, int]:
@@ -168,9 +199,8 @@ class RKCStepper(BaseStepper):
         prev2, prev = y, y + mu_t[1] * h * f0
         for j in range(2, s + 1):
             fj = self._fun(t + c[j - 1] * h, prev)
-            nxt = ((1.0 - mu[j] - nu[j]) * y + mu[j] * prev + nu[j] * prev2
-                   + mu_t[j] * h * fj + gamma_t[j] * h * f0)
-            prev2, prev = prev, nxt
+            prev2, prev = prev, chebyshev_stage(y, prev, prev2, fj, f0, mu[j], nu[j],
+                                                mu_t[j] * h, gamma_t[j] * h)
         return prev, s
 
     def _step_impl(self) -> None:

@@ -97,6 +97,16 @@ def stress_resistance_numpy(grand: np.ndarray, volume: float) -> np.ndarray:
     return 2.0 * np.eye(5) + 0.5 * (total + total.T) / volume
 
 
+#: The paper's case: one particle per cell, at the origin.
+ORIGIN = np.zeros((1, 3))
+
+
+def _checked(r5: np.ndarray, r_min: float) -> np.ndarray:
+    if r_min <= 2.0:
+        raise OverlapError(f"spheres overlap: closest centre distance {r_min:.6g} <= 2")
+    return r5
+
+
 def resistance_te(cell: np.ndarray, positions: np.ndarray | None = None, *,
                   ewald_tol: float = 1e-8, lubrication_cutoff: float | None = 4.0) -> np.ndarray:
     """R_TE (5x5) of a periodic cell with N particles (default one at the origin), in one
@@ -104,15 +114,19 @@ def resistance_te(cell: np.ndarray, positions: np.ndarray | None = None, *,
     from colloidkit_builtin.hydrodynamics import stokesian_kernels as kern
     from colloidkit_builtin.hydrodynamics.ewald import kernel_arguments
 
-    pos = np.zeros((1, 3)) if positions is None else np.atleast_2d(positions)
+    pos = ORIGIN if positions is None else np.atleast_2d(positions)
     args = kernel_arguments(cell, pos, ewald_tol)
     if lubrication_cutoff is None:
         return kern.far_field_resistance_te(*args)
-    r5, r_min = kern.stokesian_resistance_te(*args, float(lubrication_cutoff),
-                                             *lubrication_tables())
-    if r_min <= 2.0:
-        raise OverlapError(f"spheres overlap: closest centre distance {r_min:.6g} <= 2")
-    return r5
+    return _checked(*kern.stokesian_resistance_te(*args, float(lubrication_cutoff),
+                                                  *lubrication_tables()))
+
+
+def _fixed_ewald_arguments(ewald_tol: float) -> tuple:
+    """The X-independent trailing arguments of the Ewald kernels (after cell, positions)."""
+    from colloidkit_builtin.hydrodynamics.ewald import kernel_arguments
+
+    return kernel_arguments(np.eye(3), ORIGIN, ewald_tol)[2:]
 
 
 class FarFieldParams(Params):
@@ -135,8 +149,16 @@ class FarField(Hydrodynamics):
     name = "far_field"
     Params = FarFieldParams
 
+    def __init__(self, params: FarFieldParams | None = None) -> None:
+        from colloidkit_builtin.hydrodynamics import stokesian_kernels as kern
+
+        super().__init__(params)
+        self._kernel = kern.far_field_resistance_te
+        self._fixed = _fixed_ewald_arguments(self.params.ewald_tol)
+
     def resistance(self, lattice: np.ndarray) -> np.ndarray:
-        return resistance_te(lattice, ewald_tol=self.params.ewald_tol, lubrication_cutoff=None)
+        return self._kernel(np.ascontiguousarray(lattice, dtype=np.float64), ORIGIN,
+                            *self._fixed)
 
 
 class Stokesian(Hydrodynamics):
@@ -146,9 +168,14 @@ class Stokesian(Hydrodynamics):
     Params = StokesianParams
 
     def __init__(self, params: StokesianParams | None = None) -> None:
+        from colloidkit_builtin.hydrodynamics import stokesian_kernels as kern
+
         super().__init__(params)
-        lubrication_tables()  # X-independent tables: built once, outside the time loop
+        self._kernel = kern.stokesian_resistance_te
+        # X-independent arguments and tables: built once, outside the time loop
+        self._fixed = (*_fixed_ewald_arguments(self.params.ewald_tol),
+                       float(self.params.lubrication_cutoff), *lubrication_tables())
 
     def resistance(self, lattice: np.ndarray) -> np.ndarray:
-        return resistance_te(lattice, ewald_tol=self.params.ewald_tol,
-                             lubrication_cutoff=self.params.lubrication_cutoff)
+        return _checked(*self._kernel(np.ascontiguousarray(lattice, dtype=np.float64), ORIGIN,
+                                      *self._fixed))

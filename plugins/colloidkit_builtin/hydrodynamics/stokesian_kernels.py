@@ -40,17 +40,21 @@ def lubrication_correction(cell, positions, s_cut, x0, inv_dx, coef, lub, contac
                            ff_s0, ff_inv_h, ff_coef):
     """Sum of R2B - R2B_inf over pairs within s_cut (11N x 11N) and the closest distance.
 
-    Returns (dR, r_min); r_min <= 2 means two spheres overlap (dR is then meaningless).
+    Returns (dR, r_min), r_min the closest centre distance of those pairs (inf if none);
+    r_min <= 2 means two spheres overlap (dR is then meaningless).
     A particle's own images n and -n add P C P and C (P the inversion parity of the
     components), so only the images with n lexicographically positive are visited for them.
     """
     n = positions.shape[0]
     out = np.zeros((11 * n, 11 * n))
     inv = np.linalg.inv(cell)
-    bounds = np.empty(3, dtype=np.int64)
+    reach = np.empty(3)
     for i in range(3):
-        norm = np.sqrt(inv[i, 0] ** 2 + inv[i, 1] ** 2 + inv[i, 2] ** 2)
-        bounds[i] = int(np.ceil(s_cut * norm)) + 1
+        reach[i] = s_cut * np.sqrt(inv[i, 0] ** 2 + inv[i, 1] ** 2 + inv[i, 2] ** 2)
+    x3 = cell[:, 2]
+    c33 = x3[0] * x3[0] + x3[1] * x3[1] + x3[2] * x3[2]
+    centre = np.empty(3)
+    base = np.empty(3)
     exact = np.empty(22)
     far = np.empty(22)
     rvec = np.empty(3)
@@ -58,14 +62,35 @@ def lubrication_correction(cell, positions, s_cut, x0, inv_dx, coef, lub, contac
     for a in range(n):
         own = np.zeros((11, 11))
         for b in range(n):
-            for i in range(-bounds[0], bounds[0] + 1):
-                for j in range(-bounds[1], bounds[1] + 1):
-                    for k in range(-bounds[2], bounds[2] + 1):
-                        if a == b and (i < 0 or (i == 0 and (j < 0 or (j == 0 and k <= 0)))):
-                            continue
+            # image n of b is within s_cut of a only if |n - centre|_i <= reach_i, and along
+            # n3 only inside the sphere (a quadratic in n3)
+            for i in range(3):
+                centre[i] = 0.0
+                for c in range(3):
+                    centre[i] += inv[i, c] * (positions[a, c] - positions[b, c])
+            for i in range(int(np.ceil(centre[0] - reach[0])),
+                           int(np.floor(centre[0] + reach[0])) + 1):
+                if a == b and i < 0:
+                    continue
+                for j in range(int(np.ceil(centre[1] - reach[1])),
+                               int(np.floor(centre[1] + reach[1])) + 1):
+                    if a == b and i == 0 and j < 0:
+                        continue
+                    for c in range(3):
+                        base[c] = (positions[b, c] - positions[a, c] + cell[c, 0] * i
+                                   + cell[c, 1] * j)
+                    bb = base[0] * x3[0] + base[1] * x3[1] + base[2] * x3[2]
+                    disc = bb * bb - c33 * (base[0] ** 2 + base[1] ** 2 + base[2] ** 2
+                                            - s_cut * s_cut)
+                    if disc < 0.0:
+                        continue
+                    half = np.sqrt(disc) / c33
+                    k_lo = int(np.ceil(-bb / c33 - half))
+                    if a == b and i == 0 and j == 0:
+                        k_lo = max(k_lo, 1)
+                    for k in range(k_lo, int(np.floor(-bb / c33 + half)) + 1):
                         for c in range(3):
-                            rvec[c] = (positions[b, c] - positions[a, c] + cell[c, 0] * i
-                                       + cell[c, 1] * j + cell[c, 2] * k)
+                            rvec[c] = base[c] + cell[c, 2] * k
                         r = np.sqrt(rvec[0] ** 2 + rvec[1] ** 2 + rvec[2] ** 2)
                         if r < r_min:
                             r_min = r

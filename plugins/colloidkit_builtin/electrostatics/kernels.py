@@ -10,8 +10,8 @@ lifted to sums over every lattice point y = X n, n in Z^3 \\ {0}, with |y| < r_c
 with phi = (4 pi / 3) / |det X|. The pair function is chosen by an integer code dispatched inside
 the compiled driver, so every potential shares one driver and numba's on-disk cache.
 
-Cutoff. Let p be half a lower bound on the shortest lattice vector (min_i |b*_i| / 2, the
-Gram-Schmidt lengths of the basis), so the balls B(y, p) about the lattice points are disjoint.
+Cutoff. Let p be half the shortest lattice vector (found by enumerating the points no longer
+than the shortest basis vector l), so the balls B(y, p) about the lattice points are disjoint.
 The majorants F(r) = e^{-kappa (r - 2)} sum_k c_k r^k (k = -1..2, c_k >= 0) of each term are
 subharmonic for kappa r >= (k + 1 + sqrt(k + 1)), so kappa r >= 5 covers every k, and a
 subharmonic function at a point is at most its mean over a ball about that point. Summing over
@@ -20,10 +20,12 @@ the disjoint balls of the points with |y| >= r_c (kappa (r_c - p) >= 5):
     sum_{|y| >= r_c} F(|y|) <= (3 / p^3) int_{r_c - p}^inf t^2 F(t) dt.
 
 r_c is the smallest radius for which each tail is below ``tolerance`` times a lower bound of the
-sum it truncates: 2 phi u(l) for V and 2 phi (-u'(l)) l for trace n<xF> (l = shortest basis
-vector, which the sum contains). The Frobenius norm of the stress tail is at most its trace tail
-and |n<xF>|_F >= trace / sqrt 3. G0 has no sign-definite lower bound, so its tail is held below
-``tolerance`` times the same stress-trace bound; ``tail_bounds`` reports all three tails.
+sum it truncates: the same sum over the shell 0 < |y| <= 1.5 l (``SHELL``), phi sum u for V and
+phi sum (-u') |y| for trace n<xF> (every term of both is positive, and r_c > 1.5 l keeps the
+shell in the sum). The Frobenius norm of the stress tail is at most its trace tail and
+|n<xF>|_F >= trace / sqrt 3. G0 has no sign-definite lower bound, so its tail is held below
+``tolerance`` times the stress-trace term of the shortest basis vector and its negative,
+2 phi (-u'(l)) l; ``tail_bounds`` reports all three tails.
 
 ``LatticeSumPotential`` is the Python face of the driver: a ``Potential`` that holds the validated
 ``kappa``/``tolerance`` and the X-independent tail coefficients, and calls the compiled kernels.
@@ -48,6 +50,9 @@ SPHERE_VOLUME = 4.0 * math.pi / 3.0
 _LOG_SQRT3 = 0.5 * math.log(3.0)
 #: kappa r beyond which every majorant term r^k e^{-kappa r}, k <= 2, is subharmonic (> 3 + sqrt 3)
 SUBHARMONIC = 5.0
+#: The shell whose sum bounds each lattice sum from below: 0 < |y| <= SHELL * l (l the shortest
+#: basis vector), which holds the nearest neighbours of fcc and bcc even when slightly strained.
+SHELL = 1.5
 
 
 @numba.njit(cache=True, inline="always")
@@ -69,14 +74,14 @@ def pair(code: int, kappa: float, r: float) -> tuple[float, float, float]:
 
 
 @numba.njit(cache=True)
-def _log_lower_bounds(code: int, kappa: float, ell: float) -> tuple[float, float]:
-    """log u(l) and log(-u'(l) l), computed without underflow for large kappa (l - 2)."""
-    x = kappa * (ell - 2.0)
+def _log_terms(code: int, kappa: float, r: float) -> tuple[float, float]:
+    """log u(r) and log(-u'(r) r), computed without underflow for large kappa (r - 2)."""
+    x = kappa * (r - 2.0)
     if code == DEBYE_HUCKEL:
-        return -x - math.log(ell), -x + math.log(kappa + 1.0 / ell)
+        return -x - math.log(r), -x + math.log(kappa + 1.0 / r)
     ex = math.exp(-x)
     log_u = math.log(0.5) - x if x > 40.0 else math.log(0.5 * math.log1p(ex))
-    return log_u, math.log(0.5 * kappa * ell) - x - math.log1p(ex)
+    return log_u, math.log(0.5 * kappa * r) - x - math.log1p(ex)
 
 
 def tail_coefficients(code: int, kappa: float) -> np.ndarray:
@@ -97,9 +102,8 @@ def tail_coefficients(code: int, kappa: float) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _geometry(x: np.ndarray) -> tuple[np.ndarray, float, float, float]:
-    """Row norms of X^-1, |det X|, packing radius bound p (disjoint balls) and shortest
-    basis-vector length."""
+def _inverse_rows(x: np.ndarray) -> tuple[np.ndarray, float]:
+    """Row norms of X^-1 and |det X|."""
     c00 = x[1, 1] * x[2, 2] - x[1, 2] * x[2, 1]
     c01 = x[1, 2] * x[2, 0] - x[1, 0] * x[2, 2]
     c02 = x[1, 0] * x[2, 1] - x[1, 1] * x[2, 0]
@@ -115,20 +119,67 @@ def _geometry(x: np.ndarray) -> tuple[np.ndarray, float, float, float]:
     row_norms = np.empty(3)
     for i in range(3):
         row_norms[i] = math.sqrt(inv[i, 0] ** 2 + inv[i, 1] ** 2 + inv[i, 2] ** 2) / abs(det)
-    # Gram-Schmidt lengths |b*_i|: every nonzero lattice vector is at least min_i |b*_i| long
-    b = x.copy()
-    gs2 = math.inf
-    for i in range(3):
-        for j in range(i):
-            bj2 = b[0, j] ** 2 + b[1, j] ** 2 + b[2, j] ** 2
-            mu = (x[0, i] * b[0, j] + x[1, i] * b[1, j] + x[2, i] * b[2, j]) / bj2
-            for a in range(3):
-                b[a, i] -= mu * b[a, j]
-        gs2 = min(gs2, b[0, i] ** 2 + b[1, i] ** 2 + b[2, i] ** 2)
+    return row_norms, abs(det)
+
+
+@numba.njit(cache=True)
+def _geometry(x: np.ndarray) -> tuple[np.ndarray, float, float, float]:
+    """Row norms of X^-1, |det X|, p (half the shortest lattice vector: the balls of radius p
+    about the lattice points are disjoint) and the shortest basis-vector length l."""
+    row_norms, det = _inverse_rows(x)
     ell = math.inf
     for i in range(3):
         ell = min(ell, math.sqrt(x[0, i] ** 2 + x[1, i] ** 2 + x[2, i] ** 2))
-    return row_norms, abs(det), 0.5 * math.sqrt(gs2), ell
+    shortest2 = ell * ell
+    for y in _shell_vectors(x, row_norms, ell):
+        shortest2 = min(shortest2, y[0] * y[0] + y[1] * y[1] + y[2] * y[2])
+    return row_norms, det, 0.5 * math.sqrt(shortest2), ell
+
+
+@numba.njit(cache=True)
+def _shell_vectors(x: np.ndarray, row_norms: np.ndarray, radius: float) -> np.ndarray:
+    """Lattice vectors X n (rows) for n of one half space (n != 0, first nonzero entry
+    positive) with |n_i| <= radius |row i of X^-1|: every point with |X n| <= radius is one of
+    them or its negative, for any basis."""
+    m = np.empty(3, dtype=np.int64)
+    for i in range(3):
+        m[i] = int(math.floor(radius * row_norms[i] * (1.0 + 1e-12)))
+    total = ((2 * m[0] + 1) * (2 * m[1] + 1) * (2 * m[2] + 1) - 1) // 2
+    out = np.empty((total, 3))
+    k = 0
+    for n0 in range(0, m[0] + 1):
+        for n1 in range(-m[1] if n0 > 0 else 0, m[1] + 1):
+            for n2 in range(-m[2] if (n0 > 0 or n1 > 0) else 1, m[2] + 1):
+                for c in range(3):
+                    out[k, c] = n0 * x[c, 0] + n1 * x[c, 1] + n2 * x[c, 2]
+                k += 1
+    return out
+
+
+@numba.njit(cache=True)
+def _log_shell_sums(code: int, kappa: float, x: np.ndarray, row_norms: np.ndarray,
+                    ell: float) -> tuple[float, float]:
+    """log sum u(r) and log sum (-u'(r)) r over the lattice points 0 < |y| <= SHELL * l (both
+    halves; log-sum-exp, so that large kappa (r - 2) does not underflow)."""
+    radius = SHELL * ell
+    vectors = _shell_vectors(x, row_norms, radius)
+    logs = np.full((vectors.shape[0], 2), -np.inf)
+    for k in range(vectors.shape[0]):
+        y = vectors[k]
+        r = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2])
+        if r <= radius:
+            logs[k, 0], logs[k, 1] = _log_terms(code, kappa, r)
+    return _log_sum_exp(logs[:, 0]) + math.log(2.0), _log_sum_exp(logs[:, 1]) + math.log(2.0)
+
+
+@numba.njit(cache=True)
+def _log_sum_exp(values: np.ndarray) -> float:
+    """log sum exp(values), without overflow or underflow."""
+    top = values.max()
+    total = 0.0
+    for v in values:
+        total += math.exp(v - top)
+    return top + math.log(total)
 
 
 @numba.njit(cache=True)
@@ -165,7 +216,7 @@ def _deficit(log_tails: np.ndarray, log_targets: np.ndarray, with_modulus: bool)
     """max over quantities of log(tail / target); <= 0 when every tolerance is met (G0 only
     ``with_modulus``)."""
     d = max(log_tails[0] - log_targets[0], log_tails[1] + _LOG_SQRT3 - log_targets[1])
-    return max(d, log_tails[2] - log_targets[1]) if with_modulus else d
+    return max(d, log_tails[2] - log_targets[2]) if with_modulus else d
 
 
 @numba.njit(cache=True)
@@ -175,11 +226,14 @@ def cutoff_radius(
 ) -> float:
     """Smallest r_cut meeting the relative tolerance exp(log_tol) (module docstring) for V and
     n<xF>, and for G0 ``with_modulus`` (G0's tail decays slowest: it sets the radius)."""
-    _, det, p, ell = _geometry(x)
-    log_u, log_f = _log_lower_bounds(code, kappa, ell)
-    log_phi2 = math.log(2.0 * SPHERE_VOLUME / det)
-    targets = np.array([log_tol + log_phi2 + log_u, log_tol + log_phi2 + log_f])
-    r = max(p + SUBHARMONIC / kappa, ell * (1.0 + 1e-9))
+    row_norms, det, p, ell = _geometry(x)
+    log_u, log_f = _log_shell_sums(code, kappa, x, row_norms, ell)
+    log_phi = math.log(SPHERE_VOLUME / det)
+    # G0: the stress term of the shortest basis vector and its negative sets the scale
+    log_g = math.log(2.0) + _log_terms(code, kappa, ell)[1]
+    targets = np.array([log_tol + log_phi + log_u, log_tol + log_phi + log_f,
+                        log_tol + log_phi + log_g])
+    r = max(p + SUBHARMONIC / kappa, SHELL * ell * (1.0 + 1e-9))
     # d(log tail)/dr lies in (-kappa, 0): the step deficit/kappa never overshoots the root
     for _ in range(200):
         d = _deficit(_log_tails(coef, kappa, det, p, r), targets, with_modulus)
@@ -208,7 +262,7 @@ def lattice_sum(
     Integer bounds |n_i| <= r_cut |row i of X^-1| hold for any basis; along n3 only the points
     inside the sphere are visited. Points n and -n contribute equally, so half are summed.
     """
-    row_norms, det, _, _ = _geometry(x)
+    row_norms, det = _inverse_rows(x)
     rc2 = r_cut * r_cut
     m1 = int(r_cut * row_norms[0])
     m2 = int(r_cut * row_norms[1])

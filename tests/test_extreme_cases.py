@@ -126,22 +126,28 @@ def test_shear_rate_1e_5_converges_or_is_flagged(builtin_registry):
 def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):
     """fcc2 full SD at rate 1e-4 is stiff while the lattice is pinned; its slips are the growth
     of an unstable mode off the symmetric centre-line path, seeded by any asymmetric
-    integration error. The first cycle's mean stress with the default ``auto`` (RKC while
-    stiff) and with Radau at the tightened tolerance must match Cash-Karp alone (whose
-    stability-limited steps are far more accurate than asked). Radau at the run's own rtol
-    1e-6 (stiff_tolerance_factor 1) was 11% low."""
+    integration error. Radau at the run's own rtol 1e-6 (stiff_tolerance_factor 1) biases the
+    mean stress of the first cycles ~13% low against Cash-Karp alone (whose stability-limited
+    steps are far more accurate than asked); the default ``auto`` (RKC while stiff) and Radau
+    at the tightened tolerance must remove most of that bias.
+
+    Means over 6 cycles: a single cycle's mean moves by ~1.5% under round-off-level changes of
+    the kernels (session 5: Cash-Karp 0.018218 -> 0.018488), 6-cycle means by ~0.1%. Measured
+    (sessions 4 / 5 code): auto -2.2% / -1.1%, tightened Radau -1.9% / -2.4%, Radau at factor 1
+    -13.2% / -13.0%."""
     from colloidkit.analysis import window_averages
     from colloidkit.runner import integrate
 
-    def first_cycle(integrator):
+    def mean_stress(integrator, cycles=6):
         data = copy.deepcopy(SCENE)
         data.update(hydrodynamics={"kind": "stokesian"}, integrator=integrator,
-                    flow={"mode": "rate", "shear_rate": 1e-4}, run={"max_cycles": 1})
+                    flow={"mode": "rate", "shear_rate": 1e-4}, run={"max_cycles": cycles})
         result = integrate(parse_config(data, builtin_registry), reg=builtin_registry)
-        return window_averages(*result.boundaries[:2])["shear_stress"]
+        return window_averages(result.boundaries[0], result.boundaries[cycles])["shear_stress"]
 
-    explicit = first_cycle({"kind": "cash_karp"})
-    assert first_cycle({"kind": "auto"}) == pytest.approx(explicit, rel=0.03)
+    explicit = mean_stress({"kind": "cash_karp"})
     radau = {"kind": "auto", "stiff_method": "radau"}
-    assert first_cycle(radau) == pytest.approx(explicit, rel=0.03)
-    assert first_cycle({**radau, "stiff_tolerance_factor": 1.0}) < 0.95 * explicit
+    biased = mean_stress({**radau, "stiff_tolerance_factor": 1.0}) - explicit
+    assert biased < -0.05 * explicit
+    for integrator in ({"kind": "auto"}, radau):
+        assert abs(mean_stress(integrator) - explicit) < 0.3 * abs(biased), integrator

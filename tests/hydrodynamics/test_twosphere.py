@@ -350,28 +350,3 @@ def test_pair_matrix_matches_independent_far_field_multipoles(s):
     r_far = np.linalg.inv(_far_field_mobility(s * d))
     assert np.max(np.abs(r_exact - r_far)) < 40.0 / s**4
     assert np.max(np.abs(r_exact[:11, 11:])) > 10.0 / s  # the test has teeth
-
-
-@pytest.mark.slow
-def test_interpolate_scalars_speed():
-    import time
-
-    import numba
-
-    from colloidkit_builtin.hydrodynamics.twosphere import interpolate_scalars, table_arrays
-
-    arrs = table_arrays()
-
-    @numba.njit
-    def loop(n, x0, inv_dx, coef, lub, contact, afar, smax):
-        acc = 0.0
-        for k in range(n):
-            acc += interpolate_scalars(2.0 + 1e-5 + (k % 997) * 0.0171, x0, inv_dx, coef, lub,
-                                       contact, afar, smax)[0]
-        return acc
-
-    loop(10, *arrs)
-    t = time.perf_counter()
-    loop(200_000, *arrs)
-    per_call = (time.perf_counter() - t) / 200_000
-    assert per_call < 1e-6

@@ -16,8 +16,8 @@ Evaluation, by range of s:
 * s <= 2 (or NaN): ValueError, in the numpy and the numba path alike.
 
 The table file is written by scripts/generate_resistance_table.py; it is read once (cached).
-In njit hot loops prefer `interpolate_scalars_into` (no allocation, ~0.1 µs per call) over
-`interpolate_scalars` (~0.25 µs, allocates the result).
+In njit hot loops prefer `interpolate_scalars_into` (no allocation, ~0.07 µs per call) over
+`interpolate_scalars` (~0.13 µs, allocates the result); `benchmarks/bench_twosphere.py`.
 """
 
 from __future__ import annotations

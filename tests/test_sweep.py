@@ -79,12 +79,14 @@ def test_sweep_killed_mid_way_resumes_losing_nothing(tmp_path):
     proc = subprocess.Popen([sys.executable, "-c", code], start_new_session=True)
     runs = tmp_path / "out" / "runs"
     deadline = time.time() + 240
-    while time.time() < deadline and len(list(runs.glob("*/summary.json"))) < 2:
-        time.sleep(0.2)
+    # kill after the first finished run, polling often: the points of this sweep finish ~50 ms
+    # apart, and waiting for two with 0.2-s polls let all six finish first on a fast machine
+    while time.time() < deadline and not list(runs.glob("*/summary.json")):
+        time.sleep(0.002)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     done = {p: p.read_text() for p in runs.glob("*/summary.json")}
-    assert 2 <= len(done) < 6
+    assert 1 <= len(done) < 6
     assert not list(runs.glob("*/summary.json.*"))  # no half-written summaries left behind
     _, results = run_sweep(path, workers=2, progress=False)
     assert len(results) == 6 and all(r["summary"]["steady"] for r in results)

@@ -211,20 +211,30 @@ def _fill_block(
 
 
 @numba.njit(cache=True)
-def pair_resistance_matrix_nb(rvec: np.ndarray, scalars22: np.ndarray) -> np.ndarray:
-    """njit twin of `pair_resistance_matrix`: rvec = x2 - x1 (radii), scalars22 in K&K order."""
-    r = np.sqrt(rvec[0] ** 2 + rvec[1] ** 2 + rvec[2] ** 2)
-    d = rvec / r
+def _split_scalars(scalars22: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The 11 scalars of each block pair (1,1), (1,2), (2,1), (2,2) from the 22 in K&K order
+    (equal spheres: the (2,2) and (2,1) ones differ from (1,1), (1,2) only in the sign of the
+    scalars odd in d)."""
     s11 = np.empty(11)
     s12 = np.empty(11)
-    s22 = np.empty(11)
     s21 = np.empty(11)
+    s22 = np.empty(11)
     for k in range(11):
         sign = -1.0 if (k == 2 or k == 5 or k == 6) else 1.0  # Y^B, X^G, Y^G are odd in d
         s11[k] = scalars22[2 * k]
         s12[k] = scalars22[2 * k + 1]
-        s22[k] = sign * s11[k]
         s21[k] = sign * s12[k]
+        s22[k] = sign * s11[k]
+    return s11, s12, s21, s22
+
+
+@numba.njit(cache=True)
+def pair_resistance_matrix_nb(rvec: np.ndarray, scalars22: np.ndarray) -> np.ndarray:
+    """njit twin of `pair_resistance_matrix`: rvec = x2 - x1 (radii), scalars22 in K&K order."""
+    r = np.sqrt(rvec[0] ** 2 + rvec[1] ** 2 + rvec[2] ** 2)
+    d = rvec / r
+    s11, s12, s21, s22 = _split_scalars(scalars22)
     v, w, dxw, ww = _structures(d)
     out = np.empty((22, 22))
     _fill_block(out, 0, 0, d, s11, s11, v, w, dxw, ww)
@@ -245,14 +255,7 @@ def sphere_one_blocks_nb(rvec: np.ndarray, scalars22: np.ndarray, self_image: bo
     """
     r = np.sqrt(rvec[0] ** 2 + rvec[1] ** 2 + rvec[2] ** 2)
     d = rvec / r
-    s11 = np.empty(11)
-    s12 = np.empty(11)
-    s21 = np.empty(11)
-    for k in range(11):
-        sign = -1.0 if (k == 2 or k == 5 or k == 6) else 1.0  # Y^B, X^G, Y^G are odd in d
-        s11[k] = scalars22[2 * k]
-        s12[k] = scalars22[2 * k + 1]
-        s21[k] = sign * s12[k]
+    s11, s12, s21, _ = _split_scalars(scalars22)
     v, w, dxw, ww = _structures(d)
     first = np.empty((11, 11))
     second = np.zeros((11, 11))

@@ -223,7 +223,7 @@ def test_truncation_bound_covers_the_dropped_tail(cls, kind, phi, kappa):
 def test_cutoff_geometry_is_the_shortest_vector_and_a_lower_bound_of_the_sums(cls):
     """p is half the shortest lattice vector for any basis (brute-force search), and the shell
     sums that scale the tolerance never exceed the full sums (every term is positive)."""
-    from colloidkit_builtin.electrostatics.kernels import _geometry, _log_shell_sums
+    from colloidkit_builtin.electrostatics.kernels import SHELL, _geometry, _log_shell_sums
 
     pot = cls.from_dict({"kappa": 2.0})
     rng = np.random.default_rng(7)
@@ -231,9 +231,9 @@ def test_cutoff_geometry_is_the_shortest_vector_and_a_lower_bound_of_the_sums(cl
         shortest = nearest_neighbour_distance(x)
         for basis in (x, x @ random_unimodular(rng)):
             basis = np.ascontiguousarray(basis)
-            row_norms, det, p, ell = _geometry(basis)
+            _, det, p, ell, shell = _geometry(basis)
             assert p == pytest.approx(shortest / 2, rel=1e-12)
-            log_u, log_f = _log_shell_sums(pot.code, 2.0, basis, row_norms, ell)
+            log_u, log_f = _log_shell_sums(pot.code, 2.0, shell, SHELL * ell)
             v, s, _ = pot.lattice_sums(basis, with_modulus=False)
             phi = 4 * np.pi / 3 / det
             assert phi * math.exp(log_u) <= v

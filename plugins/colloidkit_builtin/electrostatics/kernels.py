@@ -123,17 +123,20 @@ def _inverse_rows(x: np.ndarray) -> tuple[np.ndarray, float]:
 
 
 @numba.njit(cache=True)
-def _geometry(x: np.ndarray) -> tuple[np.ndarray, float, float, float]:
+def _geometry(x: np.ndarray) -> tuple[np.ndarray, float, float, float, np.ndarray]:
     """Row norms of X^-1, |det X|, p (half the shortest lattice vector: the balls of radius p
-    about the lattice points are disjoint) and the shortest basis-vector length l."""
+    about the lattice points are disjoint), the shortest basis-vector length l, and the
+    half-space candidates of the shell |y| <= SHELL * l (``_shell_vectors``), which hold the
+    shortest vector."""
     row_norms, det = _inverse_rows(x)
     ell = math.inf
     for i in range(3):
         ell = min(ell, math.sqrt(x[0, i] ** 2 + x[1, i] ** 2 + x[2, i] ** 2))
+    shell = _shell_vectors(x, row_norms, SHELL * ell)
     shortest2 = ell * ell
-    for y in _shell_vectors(x, row_norms, ell):
+    for y in shell:
         shortest2 = min(shortest2, y[0] * y[0] + y[1] * y[1] + y[2] * y[2])
-    return row_norms, det, 0.5 * math.sqrt(shortest2), ell
+    return row_norms, det, 0.5 * math.sqrt(shortest2), ell, shell
 
 
 @numba.njit(cache=True)
@@ -157,15 +160,14 @@ def _shell_vectors(x: np.ndarray, row_norms: np.ndarray, radius: float) -> np.nd
 
 
 @numba.njit(cache=True)
-def _log_shell_sums(code: int, kappa: float, x: np.ndarray, row_norms: np.ndarray,
-                    ell: float) -> tuple[float, float]:
-    """log sum u(r) and log sum (-u'(r)) r over the lattice points 0 < |y| <= SHELL * l (both
-    halves; log-sum-exp, so that large kappa (r - 2) does not underflow)."""
-    radius = SHELL * ell
-    vectors = _shell_vectors(x, row_norms, radius)
-    logs = np.full((vectors.shape[0], 2), -np.inf)
-    for k in range(vectors.shape[0]):
-        y = vectors[k]
+def _log_shell_sums(code: int, kappa: float, shell: np.ndarray, radius: float
+                    ) -> tuple[float, float]:
+    """log sum u(r) and log sum (-u'(r)) r over the lattice points 0 < |y| <= radius, from the
+    half-space candidates ``shell`` (both halves; log-sum-exp, so that large kappa (r - 2) does
+    not underflow)."""
+    logs = np.full((shell.shape[0], 2), -np.inf)
+    for k in range(shell.shape[0]):
+        y = shell[k]
         r = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2])
         if r <= radius:
             logs[k, 0], logs[k, 1] = _log_terms(code, kappa, r)
@@ -226,8 +228,8 @@ def cutoff_radius(
 ) -> float:
     """Smallest r_cut meeting the relative tolerance exp(log_tol) (module docstring) for V and
     n<xF>, and for G0 ``with_modulus`` (G0's tail decays slowest: it sets the radius)."""
-    row_norms, det, p, ell = _geometry(x)
-    log_u, log_f = _log_shell_sums(code, kappa, x, row_norms, ell)
+    _, det, p, ell, shell = _geometry(x)
+    log_u, log_f = _log_shell_sums(code, kappa, shell, SHELL * ell)
     log_phi = math.log(SPHERE_VOLUME / det)
     # G0: the stress term of the shortest basis vector and its negative sets the scale
     log_g = math.log(2.0) + _log_terms(code, kappa, ell)[1]
@@ -246,7 +248,7 @@ def cutoff_radius(
 @numba.njit(cache=True)
 def tail_bounds(coef: np.ndarray, kappa: float, x: np.ndarray, r_cut: float) -> np.ndarray:
     """Upper bounds on the truncated tails of V, |n<xF>|_F and |G0| beyond r_cut."""
-    _, det, p, _ = _geometry(x)
+    _, det, p, _, _ = _geometry(x)
     if kappa * (r_cut - p) < SUBHARMONIC:
         return np.full(3, math.inf)
     return np.exp(_log_tails(coef, kappa, det, p, r_cut))

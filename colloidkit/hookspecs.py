@@ -35,6 +35,18 @@ def colloidkit_register_integrators() -> list[type]:
     """Return Integrator subclasses (``colloidkit.interfaces.Integrator``)."""
 
 
+@hookspec(firstresult=True)
+def colloidkit_compiled_rate(potential, hydrodynamics, relaxation_basis, stress_controlled,
+                             control):
+    """A ``colloidkit.compiled.CompiledRate`` for this potential and hydrodynamics, or None.
+
+    ``relaxation_basis`` (5x3x3) is the linear constraint's image of the E^xF basis tensors
+    (``simulation.linear_relaxation_basis``); ``stress_controlled`` and ``control`` set the
+    flow. The first plugin that returns one is used; it must reproduce the component-by-
+    component state rate exactly. Return None for any combination it does not compile.
+    """
+
+
 @hookspec
 def colloidkit_register_commands(cli) -> None:
     """Add click commands to the ``colloidkit`` command group ``cli`` (``cli.add_command``)."""

@@ -46,6 +46,30 @@ def electrostatic_rate_of_strain(resistance: np.ndarray, nxf: np.ndarray) -> np.
 
 
 @numba.njit(cache=True)
+def linear_relaxation(resistance: np.ndarray, nxf: np.ndarray, relaxation_basis: np.ndarray
+                      ) -> np.ndarray:
+    """relaxation(E^xF) for a linear constraint: sum_k e_k relaxation_basis[k], with
+    e = R_TE^-1 n<xF> the 5-vector of E^xF (eq. 12) and relaxation_basis[k] (5x3x3) the
+    constraint's image of basis tensor k."""
+    e = np.linalg.solve(resistance, _to_vec5(nxf))
+    out = np.zeros((3, 3))
+    for k in range(5):
+        for i in range(3):
+            for j in range(3):
+                out[i, j] += e[k] * relaxation_basis[k, i, j]
+    return out
+
+
+@numba.njit(cache=True)
+def linear_flow_response(resistance: np.ndarray, nxf: np.ndarray, relaxation_basis: np.ndarray,
+                         stress_controlled: bool, control: float, lattice: np.ndarray):
+    """``flow_response`` for a linear constraint given by ``relaxation_basis`` (see
+    ``linear_relaxation``): eqs. 12-13 and 7-17 in one compiled call."""
+    relaxation = linear_relaxation(resistance, nxf, relaxation_basis)
+    return flow_response(resistance, nxf, relaxation, stress_controlled, control, lattice)
+
+
+@numba.njit(cache=True)
 def flow_response(resistance: np.ndarray, nxf: np.ndarray, relaxation: np.ndarray,
                   stress_controlled: bool, control: float, lattice: np.ndarray):
     """Shear rate, G, S, T, Phi, dV/dt and dy/dt for G = rate e1 e2^T + relaxation

@@ -55,6 +55,16 @@ class Registry:
                 f"unknown {kind} kind {name!r}; installed: {installed}"
             ) from None
 
+    def compiled_rate(self, potential, hydrodynamics, relaxation_basis, stress_controlled: bool,
+                      control: float):
+        """The first plugin's ``colloidkit_compiled_rate`` for these components, or None."""
+        if self.manager is None:
+            return None
+        return self.manager.hook.colloidkit_compiled_rate(
+            potential=potential, hydrodynamics=hydrodynamics,
+            relaxation_basis=relaxation_basis, stress_controlled=stress_controlled,
+            control=control)
+
     def names(self, kind: str) -> list[str]:
         return sorted(self.models[kind])
 

@@ -20,6 +20,7 @@ from colloidkit import __version__
 from colloidkit import lattice as lat
 from colloidkit.analysis import SUMMARY_KEYS, Boundary, SteadyState, steady_state
 from colloidkit.config import Config, ConfigError
+from colloidkit.integrators.base import all_finite
 from colloidkit.integrators.errors import IntegrationError
 from colloidkit.integrators.interpolate import hermite_interpolate
 from colloidkit.registry import Registry, registry
@@ -76,9 +77,14 @@ def build_components(config: Config, reg: Registry | None = None):
 
 def build_scene(config: Config, reg: Registry | None = None):
     """The Scene (right-hand side) and the integrator for a config."""
+    reg = reg or registry()
     potential, hydro, constraint, integrator = build_components(config, reg)
     control = config.flow.shear_rate if config.flow.mode == "rate" else config.flow.shear_stress
-    return Scene(potential, hydro, constraint, config.flow.mode, float(control)), integrator
+    scene = Scene(potential, hydro, constraint, config.flow.mode, float(control))
+    if scene.relaxation_basis is not None:
+        scene.compiled = reg.compiled_rate(potential, hydro, scene.relaxation_basis,
+                                           scene.mode == "stress", scene.control)
+    return scene, integrator
 
 
 class _Series:
@@ -179,6 +185,8 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     def rhs(_t: float, yy: np.ndarray) -> np.ndarray:
         return evaluate(yy)[0]
 
+    rhs.compiled = scene.compiled  # steppers sweep their stages in it when given
+
     def jac(_t: float, yy: np.ndarray) -> np.ndarray:
         """d(dy/dt)/dy by forward differences in the 9 lattice entries only: the quadratures
         Q never feed back, so their columns are zero (9 evaluations instead of 20)."""
@@ -208,7 +216,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             nsteps += 1
             t, y = stepper.t, np.array(stepper.y, dtype=float)
             f, inst = evaluate(y)
-            if not np.all(np.isfinite(f)):
+            if not all_finite(f):
                 raise IntegrationError(f"non-finite rates at t = {t:.6g}")
             if nsteps % config.output.every == 0:
                 series.add(t, y, inst)
@@ -270,7 +278,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     if nsteps % config.output.every != 0:
         series.add(t, y, inst)
     summary = _summary(config, steady, boundaries, flowing, stop_reason, inst, t, y, period)
-    summary.update(wall_time_s=time.perf_counter() - wall0, rhs_evals=scene.rhs_evals,
+    summary.update(wall_time_s=time.perf_counter() - wall0, rhs_evals=scene.evaluations,
                    steps=nsteps, saddle_escapes=[{"t": a, "growth_rate": b}
                                                  for a, b in saddle_kicks])
     summary["period_exact"] = period_exact

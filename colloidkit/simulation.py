@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from colloidkit import instant_kernels as kernels
+from colloidkit.compiled import CompiledRate
 from colloidkit.interfaces import Constraint, Hydrodynamics, Potential
 from colloidkit.tensors import BASIS, VEC5
 
@@ -38,6 +39,28 @@ def shear_viscosity(resistance: np.ndarray) -> float:
     """T12 / shear rate for pure simple shear through the 5x5 R_TE (the high-frequency
     viscosity of a lattice held fixed; 1 + 5 phi / 2 for dilute hydrodynamics)."""
     return float(_S12 @ (resistance @ _SHEAR_VEC5))
+
+
+#: Relative mismatch below which a constraint counts as linear (``linear_relaxation_basis``).
+LINEARITY_TOL = 1e-12
+
+
+def linear_relaxation_basis(constraint: Constraint) -> np.ndarray | None:
+    """The constraint's images of the five basis tensors of E^xF (5x3x3), or None if it is not
+    linear on symmetric traceless tensors (checked on two fixed test tensors).
+
+    The plugin contract (``colloidkit.testing``) asks for a linear relaxation; a linear one is
+    then evaluated inside the compiled flow kernel, a nonlinear one by calling it.
+    """
+    basis = np.array([np.asarray(constraint.relaxation(b.copy()), dtype=float) for b in BASIS])
+    for weights in (np.array([0.3, -1.1, 0.7, 0.2, -0.5]), np.array([1e3, 2.0, -5e2, 1.0, 7.0])):
+        direct = np.asarray(constraint.relaxation(np.einsum("k,kij->ij", weights, BASIS)),
+                            dtype=float)
+        mapped = np.einsum("k,kij->ij", weights, basis)
+        if not np.allclose(direct, mapped, rtol=LINEARITY_TOL,
+                           atol=LINEARITY_TOL * np.abs(direct).max(initial=1.0)):
+            return None
+    return np.ascontiguousarray(basis)
 
 
 @dataclass(frozen=True)
@@ -70,9 +93,17 @@ class Scene:
     mode: str  # "rate" or "stress"
     control: float  # shear rate or shear stress
     rhs_evals: int = 0
+    #: the same state rate in compiled code, if a plugin offers one (``colloidkit.compiled``)
+    compiled: CompiledRate | None = None
 
     def __post_init__(self) -> None:
         self._fixed_resistance = None
+        self.relaxation_basis = linear_relaxation_basis(self.constraint)
+
+    @property
+    def evaluations(self) -> int:
+        """Right-hand-side evaluations so far, here and in ``compiled``."""
+        return self.rhs_evals + (0 if self.compiled is None else self.compiled.evaluations)
 
     def resistance(self, lattice: np.ndarray) -> np.ndarray:
         if self.hydrodynamics.constant:
@@ -90,11 +121,15 @@ class Scene:
         energy, nxf = self.potential.energy_and_stress(lattice)
         nxf = np.ascontiguousarray(nxf, dtype=float)
         r5 = np.ascontiguousarray(self.resistance(lattice), dtype=float)
-        exf = kernels.electrostatic_rate_of_strain(r5, nxf)
-        relax = np.ascontiguousarray(self.constraint.relaxation(exf), dtype=float)
-        rate, g, stress, hyd, dissipation, energy_rate, dy = kernels.flow_response(
-            r5, nxf, relax, mode == "stress", float(control),
-            np.ascontiguousarray(lattice, dtype=float))
+        x = np.ascontiguousarray(lattice, dtype=float)
+        if self.relaxation_basis is not None:
+            rate, g, stress, hyd, dissipation, energy_rate, dy = kernels.linear_flow_response(
+                r5, nxf, self.relaxation_basis, mode == "stress", float(control), x)
+        else:
+            exf = kernels.electrostatic_rate_of_strain(r5, nxf)
+            relax = np.ascontiguousarray(self.constraint.relaxation(exf), dtype=float)
+            rate, g, stress, hyd, dissipation, energy_rate, dy = kernels.flow_response(
+                r5, nxf, relax, mode == "stress", float(control), x)
         return Instant(rate, g, stress, hyd, nxf, energy, dissipation + energy_rate,
                        dissipation, energy_rate, dy)
 

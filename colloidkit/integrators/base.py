@@ -10,6 +10,7 @@ import math
 from abc import abstractmethod
 from collections.abc import Callable
 
+import numba
 import numpy as np
 from pydantic import Field
 
@@ -40,6 +41,27 @@ def stepper_options(params: IntegratorParams) -> dict:
 def rms_norm(x: np.ndarray) -> float:
     """Root-mean-square norm, the norm of the scaled error (Hairer, Norsett & Wanner II.4)."""
     return float(np.sqrt(np.mean(np.square(x))))
+
+
+@numba.njit(cache=True)
+def scaled_error_norm(err: np.ndarray, y: np.ndarray, y_new: np.ndarray, rtol: float,
+                      atol: float) -> float:
+    """rms_norm(err / (atol + rtol max(|y|, |y_new|))): the step-acceptance norm, compiled
+    (the numpy expression costs ~20 us per step on a 20-entry state)."""
+    total = 0.0
+    for i in range(err.size):
+        e = err[i] / (atol + rtol * max(abs(y[i]), abs(y_new[i])))
+        total += e * e
+    return math.sqrt(total / err.size)
+
+
+@numba.njit(cache=True)
+def all_finite(x: np.ndarray) -> bool:
+    """True when no entry of x is inf or nan (compiled np.all(np.isfinite(x)))."""
+    for v in x.ravel():
+        if not math.isfinite(v):
+            return False
+    return True
 
 
 class BaseStepper(Stepper):
@@ -101,7 +123,7 @@ class BaseStepper(Stepper):
         return the first step size: ``first_step`` (> 0) or Hairer's choice for a method whose
         error estimate has order ``error_order``, clipped to max_step and the span."""
         self._f = self._fun(self.t, self._y)
-        if not np.all(np.isfinite(self._f)):
+        if not all_finite(self._f):
             raise self._fail("non-finite derivative at the initial state", first_step)
         if first_step is not None and not first_step > 0:
             raise ValueError(f"first_step must be > 0, got {first_step!r}")

@@ -20,14 +20,17 @@ from __future__ import annotations
 import math
 from typing import Any, ClassVar
 
+import numba
 import numpy as np
 from pydantic import Field
 
+from colloidkit.compiled import CompiledRate
 from colloidkit.integrators.base import (
     RHS,
     BaseStepper,
     IntegratorParams,
-    rms_norm,
+    all_finite,
+    scaled_error_norm,
     stepper_options,
 )
 from colloidkit.interfaces import Integrator
@@ -36,6 +39,20 @@ from colloidkit.interfaces import Integrator
 MAX_REJECTIONS = 100
 #: Smallest step relative to |t| (below it t + h == t to about two digits).
 MIN_RELATIVE_STEP = 1e-14
+
+
+@numba.njit(cache=True)
+def add_combination(y: np.ndarray, h: float, coeffs: np.ndarray, K: np.ndarray, n: int
+                    ) -> np.ndarray:
+    """y + h sum_{j < n} coeffs[j] K[j] (a stage argument, the new state or, from zeros, the
+    error estimate); zero coefficients are skipped."""
+    out = y.copy()
+    for j in range(n):
+        c = h * coeffs[j]
+        if c != 0.0:
+            for i in range(y.size):
+                out[i] += c * K[j, i]
+    return out
 
 
 def rk_step(
@@ -50,25 +67,32 @@ def rk_step(
     E: np.ndarray,
     fsal: bool,
     K: np.ndarray,
+    compiled: CompiledRate | None = None,
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """One trial step of size h (signed): returns (y_new, error estimate) or None.
 
     Fills ``K`` (one row per stage, ``K[0] = f``). For an FSAL tableau the last stage is
     evaluated at y_new, so ``K[-1] = f(t + h, y_new)``. Returns None as soon as a stage is
-    non-finite.
+    non-finite. With ``compiled`` (an autonomous ``fun``'s CompiledRate) the stages before
+    y_new are evaluated there, with the same arithmetic.
     """
     n_explicit = len(C) - 1 if fsal else len(C)
     K[0] = f
-    for s in range(1, n_explicit):
-        K[s] = fun(t + C[s] * h, y + h * (A[s, :s] @ K[:s]))
-        if not np.all(np.isfinite(K[s])):
+    if compiled is not None:
+        compiled.runge_kutta_stages(y, h, A, K, n_explicit)
+        if not all_finite(K[1:n_explicit]):
             return None
-    y_new = y + h * (B[:n_explicit] @ K[:n_explicit])
+    else:
+        for s in range(1, n_explicit):
+            K[s] = fun(t + C[s] * h, add_combination(y, h, A[s], K, s))
+            if not all_finite(K[s]):
+                return None
+    y_new = add_combination(y, h, B, K, n_explicit)
     if fsal:
         K[-1] = fun(t + h, y_new)
-        if not np.all(np.isfinite(K[-1])):
+        if not all_finite(K[-1]):
             return None
-    return y_new, h * (E @ K)
+    return y_new, add_combination(np.zeros_like(y), h, E, K, len(C))
 
 
 def real_stability_boundary(A: np.ndarray, B: np.ndarray) -> float:
@@ -147,6 +171,7 @@ class RungeKuttaStepper(BaseStepper):
         self._err_prev = 1e-4
         self._h_abs = self._start_explicit(first_step, self.error_order)
         self._K = np.empty((self.n_stages, self._y.size))
+        self._compiled: CompiledRate | None = getattr(fun, "compiled", None)
         self.h_lambda = math.nan
 
     @property
@@ -168,20 +193,20 @@ class RungeKuttaStepper(BaseStepper):
             if self.direction * (t_new - self.t_bound) > 0:
                 t_new = self.t_bound
             h = t_new - t
-            trial = rk_step(
-                self._fun, t, y, self._f, h, self.A, self.B, self.C, self.E, self.fsal, self._K
-            )
+            if self._compiled is not None:
+                self.nfev += (self.n_stages - 1 if self.fsal else self.n_stages) - 1
+            trial = rk_step(self._fun, t, y, self._f, h, self.A, self.B, self.C, self.E,
+                            self.fsal, self._K, self._compiled)
             rejections += 1
             if trial is None:
                 cause = "non-finite derivative"
                 h_abs *= self.min_factor
                 continue
             y_new, err = trial
-            scale = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
-            err_norm = rms_norm(err / scale)
+            err_norm = scaled_error_norm(err, y, y_new, self.rtol, self.atol)
             if err_norm <= 1.0:
                 f_new = self._K[-1].copy() if self.fsal else self._fun(t_new, y_new)
-                if np.all(np.isfinite(f_new)):
+                if all_finite(f_new):
                     break
                 cause = "non-finite derivative at the new state"
                 h_abs *= self.min_factor

@@ -30,7 +30,8 @@ from colloidkit.integrators.base import (
     RHS,
     BaseStepper,
     IntegratorParams,
-    rms_norm,
+    all_finite,
+    scaled_error_norm,
     stepper_options,
 )
 from colloidkit.integrators.rk import MIN_RELATIVE_STEP
@@ -107,6 +108,16 @@ def chebyshev_stage(y: np.ndarray, prev: np.ndarray, prev2: np.ndarray, fj: np.n
     c0 = 1.0 - mu - nu
     for i in range(y.size):
         out[i] = c0 * y[i] + mu * prev[i] + nu * prev2[i] + mu_h * fj[i] + gamma_h * f0[i]
+    return out
+
+
+@numba.njit(cache=True)
+def error_estimate(y: np.ndarray, y_new: np.ndarray, f0: np.ndarray, f_new: np.ndarray,
+                   h: float) -> np.ndarray:
+    """SSV's local error estimate (12 (y - y_new) + 6 h (f0 + f_new)) / 15."""
+    out = np.empty_like(y)
+    for i in range(y.size):
+        out[i] = (12.0 * (y[i] - y_new[i]) + 6.0 * h * (f0[i] + f_new[i])) / 15.0
     return out
 
 
@@ -196,6 +207,10 @@ class RKCStepper(BaseStepper):
         s = stages_for(abs(h) * self.spectral_radius)
         mu, nu, mu_t, gamma_t, c = chebyshev_coefficients(s)
         y, f0, t = self._y, self._f, self.t
+        compiled = getattr(self._user_fun, "compiled", None)
+        if compiled is not None:  # the same recurrence, every stage in compiled code
+            self.nfev += s - 1
+            return compiled.chebyshev_sweep(y, f0, h, mu, nu, mu_t, gamma_t, s), s
         prev2, prev = y, y + mu_t[1] * h * f0
         for j in range(2, s + 1):
             fj = self._fun(t + c[j - 1] * h, prev)
@@ -220,13 +235,12 @@ class RKCStepper(BaseStepper):
             h = t_new - self.t
             y_new, s = self._trial(h)
             f_new = self._fun(t_new, y_new)
-            if not (np.all(np.isfinite(y_new)) and np.all(np.isfinite(f_new))):
+            if not (all_finite(y_new) and all_finite(f_new)):
                 cause = "non-finite derivative"
                 h_abs *= 0.1
                 continue
-            est = (12.0 * (self._y - y_new) + 6.0 * h * (self._f + f_new)) / 15.0
-            scale = self.atol + self.rtol * np.maximum(np.abs(self._y), np.abs(y_new))
-            err = rms_norm(est / scale)
+            err = scaled_error_norm(error_estimate(self._y, y_new, self._f, f_new, h),
+                                    self._y, y_new, self.rtol, self.atol)
             factor = 10.0 if err == 0.0 else min(10.0, max(0.1, 0.8 * err ** (-1.0 / 3.0)))
             if err <= 1.0:
                 self.t, self._y, self._f = t_new, y_new, f_new

@@ -368,6 +368,11 @@ class LatticeSumPotential(Potential):
         self._log_tol = math.log(params.tolerance)
         self._coef = tail_coefficients(self.code, self._kappa)
 
+    def kernel_arguments(self) -> tuple[int, float, float, np.ndarray]:
+        """(code, kappa, log tolerance, tail coefficients): the X-independent arguments of
+        ``converged_sum`` (for compiled callers such as ``hydrodynamics.fused``)."""
+        return self.code, self._kappa, self._log_tol, self._coef
+
     def cutoff(self, lattice: np.ndarray, with_modulus: bool = True) -> float:
         """Lattice-sum radius r_cut (units a) meeting ``tolerance`` for this basis, for V and
         n<xF> and, ``with_modulus``, G0 (which needs the longest radius)."""

@@ -1,0 +1,85 @@
+"""Compiled state rate of a lattice-sum potential with Ewald hydrodynamics (far field or full
+Stokesian dynamics), and the stage sweeps built on it (``colloidkit.compiled``).
+
+One call evaluates what ``Scene.instant`` computes component by component: the lattice sums
+(``electrostatics.kernels.converged_sum``), R_TE (``stokesian_kernels``) and the flow algebra
+(``colloidkit.instant_kernels.linear_flow_response``), with the same functions on the same
+arrays, so dy/dt is identical to the last bit. ``args`` = (potential, ewald, lubricated,
+lubrication, relaxation_basis, stress_controlled, control): the potential's (code, kappa,
+log tolerance, tail coefficients), the X-independent Ewald arguments, whether the lubrication
+correction is added, its X-independent arguments (cutoff and tables), the constraint's
+relaxation basis and the flow.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from colloidkit.compiled import CompiledRate
+from colloidkit.instant_kernels import linear_flow_response
+from colloidkit.integrators.rk import add_combination
+from colloidkit.integrators.rkc import chebyshev_stage
+from colloidkit_builtin.electrostatics.kernels import converged_sum
+from colloidkit_builtin.hydrodynamics.stokesian import (
+    ORIGIN,
+    OverlapError,
+    _fixed_ewald_arguments,
+    lubrication_tables,
+)
+from colloidkit_builtin.hydrodynamics.stokesian_kernels import (
+    far_field_resistance_te,
+    stokesian_resistance_te,
+)
+
+
+@numba.njit(cache=True)
+def state_rate(y: np.ndarray, args: tuple) -> np.ndarray:
+    """dy/dt for y = [X.ravel(), Q] (``colloidkit.simulation``); OverlapError on contact."""
+    potential, ewald, lubricated, lubrication, basis, stress_controlled, control = args
+    code, kappa, log_tol, coef = potential
+    x = np.ascontiguousarray(y[:9]).reshape(3, 3)
+    _, nxf, _, _ = converged_sum(code, kappa, log_tol, coef, x, False)
+    if lubricated:
+        r5, r_min = stokesian_resistance_te(x, ORIGIN, *ewald, *lubrication)
+        if r_min <= 2.0:
+            raise OverlapError("spheres overlap in a trial stage: centre distance <= 2")
+    else:
+        r5 = far_field_resistance_te(x, ORIGIN, *ewald)
+    return linear_flow_response(r5, nxf, basis, stress_controlled, control, x)[6]
+
+
+@numba.njit(cache=True)
+def chebyshev_sweep(y, f0, h, mu, nu, mu_t, gamma_t, s, args):
+    """Last stage of the s-stage RKC recurrence (same arithmetic as ``RKCStepper._trial``)."""
+    prev2 = y
+    prev = y + mu_t[1] * h * f0
+    for j in range(2, s + 1):
+        fj = state_rate(prev, args)
+        prev2, prev = prev, chebyshev_stage(y, prev, prev2, fj, f0, mu[j], nu[j],
+                                            mu_t[j] * h, gamma_t[j] * h)
+    return prev
+
+
+@numba.njit(cache=True)
+def runge_kutta_stages(y, h, A, K, n, args):
+    """K[j] = f(y + h sum_{i<j} A[j, i] K[i]), j = 1 .. n-1 (same arithmetic as ``rk_step``);
+    stops after a non-finite stage (the caller checks K)."""
+    for j in range(1, n):
+        K[j] = state_rate(add_combination(y, h, A[j], K, j), args)
+        if not np.all(np.isfinite(K[j])):
+            return
+
+
+def compiled_rate(potential, hydrodynamics, relaxation_basis: np.ndarray,
+                  stress_controlled: bool, control: float) -> CompiledRate:
+    """The CompiledRate of a ``LatticeSumPotential`` with ``FarField`` or ``Stokesian``."""
+    from colloidkit_builtin.hydrodynamics.stokesian import Stokesian
+
+    lubricated = isinstance(hydrodynamics, Stokesian)
+    cutoff = float(hydrodynamics.params.lubrication_cutoff) if lubricated else 4.0
+    args = (potential.kernel_arguments(),
+            _fixed_ewald_arguments(hydrodynamics.params.ewald_tol), lubricated,
+            (cutoff, *lubrication_tables()), np.ascontiguousarray(relaxation_basis, dtype=float),
+            bool(stress_controlled), float(control))
+    return CompiledRate(chebyshev_sweep, runge_kutta_stages, args)

@@ -1,0 +1,146 @@
+"""The compiled state rate (``colloidkit.compiled``, built in: ``hydrodynamics.fused``) gives
+bit for bit what the component-by-component path gives, and the steppers that sweep their
+stages in it take exactly the same steps."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from colloidkit.config import parse_config
+from colloidkit.integrators.rk import CashKarpStepper, add_combination
+from colloidkit.integrators.rkc import RKCStepper, chebyshev_coefficients, chebyshev_stage
+from colloidkit.runner import build_scene
+from colloidkit_builtin.hydrodynamics.stokesian import OverlapError
+
+SCENE = {
+    "lattice": {"kind": "fcc2", "phi": 0.33, "perturbation": 1e-3, "seed": 1},
+    "potential": {"kind": "debye_huckel", "kappa": 2.0},
+    "hydrodynamics": {"kind": "stokesian"},
+    "constraint": {"kind": "base"},
+    "flow": {"mode": "rate", "shear_rate": 0.01},
+}
+
+
+def scene_for(registry, **sections):
+    data = copy.deepcopy(SCENE)
+    data.update(sections)
+    config = parse_config(data, registry)
+    scene, _ = build_scene(config, registry)
+    x = config.lattice.initial_basis()
+    return scene, np.concatenate([x.ravel(), np.linspace(0.0, 1.0, 11)])
+
+
+def sheared(y: np.ndarray, gamma: float) -> np.ndarray:
+    """y with its lattice sheared by gamma along e1 (a generic, non-symmetric state)."""
+    out = y.copy()
+    out[:9] = ((np.eye(3) + gamma * np.outer([1, 0, 0], [0, 1, 0])) @ y[:9].reshape(3, 3)).ravel()
+    return out
+
+
+def python_rate(scene, y):
+    return scene.instant(y[:9].reshape(3, 3)).state_rate
+
+
+CASES = [
+    {},
+    {"hydrodynamics": {"kind": "far_field", "ewald_tol": 1e-6}},
+    {"hydrodynamics": {"kind": "stokesian", "lubrication_cutoff": 3.0}},
+    {"potential": {"kind": "derjaguin", "kappa": 7.6}, "lattice": {"kind": "bcc", "phi": 0.2}},
+    {"constraint": {"kind": "no_normal"}},
+    {"constraint": {"kind": "rotating_layers"}},
+    {"flow": {"mode": "stress", "shear_stress": 0.05}},
+]
+
+
+@pytest.mark.parametrize("sections", CASES)
+def test_rkc_sweep_is_the_python_recurrence_bit_for_bit(builtin_registry, sections):
+    scene, y = scene_for(builtin_registry, **sections)
+    assert scene.compiled is not None
+    y = sheared(y, 0.3)
+    f0 = python_rate(scene, y)
+    s, h = 6, 2.5
+    mu, nu, mu_t, gamma_t, _ = chebyshev_coefficients(s)
+    compiled = scene.compiled.chebyshev_sweep(y, f0, h, mu, nu, mu_t, gamma_t, s)
+    prev2, prev = y, y + mu_t[1] * h * f0  # RKCStepper._trial's recurrence, in Python
+    for j in range(2, s + 1):
+        prev2, prev = prev, chebyshev_stage(y, prev, prev2, python_rate(scene, prev), f0,
+                                            mu[j], nu[j], mu_t[j] * h, gamma_t[j] * h)
+    assert np.array_equal(compiled, prev)
+    assert scene.compiled.evaluations == s - 1
+
+
+@pytest.mark.parametrize("sections", CASES[:3])
+def test_runge_kutta_stages_are_the_python_stages_bit_for_bit(builtin_registry, sections):
+    scene, y = scene_for(builtin_registry, **sections)
+    y = sheared(y, -0.2)
+    A, n = CashKarpStepper.A, CashKarpStepper.n_stages
+    K = np.zeros((n, y.size))
+    K[0] = python_rate(scene, y)
+    reference = K.copy()
+    h = 0.7
+    scene.compiled.runge_kutta_stages(y, h, A, K, n)
+    for j in range(1, n):
+        reference[j] = python_rate(scene, add_combination(y, h, A[j], reference, j))
+    assert np.array_equal(K, reference)
+
+
+def run_steps(scene, y, stepper_class, compiled: bool, steps: int):
+    def rhs(_t, yy):
+        return python_rate(scene, yy)
+
+    rhs.compiled = scene.compiled if compiled else None
+    stepper = stepper_class(rhs, 0.0, y, 1e6)
+    for _ in range(steps):
+        stepper.step()
+    return stepper
+
+
+@pytest.mark.parametrize("stepper_class", [RKCStepper, CashKarpStepper])
+def test_steppers_take_identical_steps_with_and_without_it(builtin_registry, stepper_class):
+    scene, y = scene_for(builtin_registry, flow={"mode": "rate", "shear_rate": 1e-3})
+    fast = run_steps(scene, y, stepper_class, True, 12)
+    slow = run_steps(scene, y, stepper_class, False, 12)
+    assert fast.t == slow.t
+    assert np.array_equal(fast.y, slow.y)
+    assert fast.nfev == slow.nfev
+
+
+def test_only_the_builtin_lattice_sum_and_ewald_pairs_compile(builtin_registry):
+    assert scene_for(builtin_registry, hydrodynamics={"kind": "dilute"})[0].compiled is None
+    from colloidkit_builtin.electrostatics.debye_huckel import DebyeHuckel
+
+    class Shifted(DebyeHuckel):
+        """A subclass that changes the stress: must not be compiled as Debye-Hueckel."""
+
+        def energy_and_stress(self, lattice):
+            v, s = super().energy_and_stress(lattice)
+            return v, 2.0 * s
+
+    scene, _ = scene_for(builtin_registry)
+    hook = builtin_registry.compiled_rate
+    assert hook(Shifted(scene.potential.params), scene.hydrodynamics, scene.relaxation_basis,
+                False, 0.01) is None
+
+
+def test_a_nonlinear_constraint_keeps_the_component_path(builtin_registry):
+    from colloidkit.simulation import linear_relaxation_basis
+    from colloidkit_builtin.constraints.allowed_motions import Base
+
+    class Squared(Base):
+        def relaxation(self, exf):
+            return super().relaxation(exf) * (1.0 + exf[0, 0])
+
+    assert linear_relaxation_basis(Squared(Base.Params())) is None
+    assert linear_relaxation_basis(Base(Base.Params())) is not None
+
+
+def test_contact_in_a_compiled_stage_raises_the_overlap_error(builtin_registry):
+    scene, y = scene_for(builtin_registry)
+    squeezed = y.copy()
+    squeezed[:9] *= 0.7  # nearest neighbours closer than 2a
+    K = np.zeros((6, y.size))
+    with pytest.raises(OverlapError, match="overlap"):
+        scene.compiled.runge_kutta_stages(squeezed, 0.0, CashKarpStepper.A, K, 6)

@@ -13,6 +13,8 @@ relaxation basis and the flow.
 
 from __future__ import annotations
 
+import warnings
+
 import numba
 import numpy as np
 
@@ -71,15 +73,37 @@ def runge_kutta_stages(y, h, A, K, n, args):
             return
 
 
+#: A generic test lattice (no symmetry, nearest neighbours ~3 a: inside the lubrication range).
+CHECK_LATTICE = np.array([[3.0, 0.4, 0.2], [0.1, 3.1, 0.3], [0.2, -0.1, 2.9]])
+
+
 def compiled_rate(potential, hydrodynamics, relaxation_basis: np.ndarray,
-                  stress_controlled: bool, control: float) -> CompiledRate:
-    """The CompiledRate of a ``LatticeSumPotential`` with ``FarField`` or ``Stokesian``."""
+                  stress_controlled: bool, control: float) -> CompiledRate | None:
+    """The CompiledRate of a ``LatticeSumPotential`` with ``FarField`` or ``Stokesian``, checked
+    bit for bit against the components at ``CHECK_LATTICE``.
+
+    numba's disk cache does not notice edits to the kernels called from here, so a stale cache
+    would silently compute the old kernels: on a mismatch the functions are recompiled and
+    checked again, and if they still differ the components are used, with a warning.
+    """
     from colloidkit_builtin.hydrodynamics.stokesian import Stokesian
 
     lubricated = isinstance(hydrodynamics, Stokesian)
     cutoff = float(hydrodynamics.params.lubrication_cutoff) if lubricated else 4.0
-    args = (potential.kernel_arguments(),
-            _fixed_ewald_arguments(hydrodynamics.params.ewald_tol), lubricated,
-            (cutoff, *lubrication_tables()), np.ascontiguousarray(relaxation_basis, dtype=float),
-            bool(stress_controlled), float(control))
+    args = (potential.kernel_arguments(), _fixed_ewald_arguments(hydrodynamics.params.ewald_tol),
+            lubricated, (cutoff, *lubrication_tables()),
+            np.ascontiguousarray(relaxation_basis, dtype=float), bool(stress_controlled),
+            float(control))
+    y = np.concatenate([CHECK_LATTICE.ravel(), np.zeros(11)])
+    _, nxf = potential.energy_and_stress(CHECK_LATTICE)
+    r5 = np.ascontiguousarray(hydrodynamics.resistance(CHECK_LATTICE), dtype=float)
+    expected = linear_flow_response(r5, np.ascontiguousarray(nxf, dtype=float), args[4],
+                                    args[5], args[6], CHECK_LATTICE)[6]
+    if not np.array_equal(state_rate(y, args), expected):
+        for function in (state_rate, chebyshev_sweep, runge_kutta_stages):
+            function.recompile()
+        if not np.array_equal(state_rate(y, args), expected):
+            warnings.warn("the compiled state rate differs from the components' (stale numba "
+                          "cache?); using the components", RuntimeWarning, stacklevel=2)
+            return None
     return CompiledRate(chebyshev_sweep, runge_kutta_stages, args)

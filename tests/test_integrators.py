@@ -507,3 +507,22 @@ def test_hermite_inside_a_cash_karp_step_locates_a_lattice_state_at_an_exact_tim
     run(ref)
     assert s.f.shape == (3, 3)
     assert np.allclose(X_star, ref.y, atol=1e-4 * s.h_last)
+
+
+@pytest.mark.parametrize("stepper_class", ["cash_karp", "rkc"])
+def test_a_trial_state_the_model_rejects_shortens_the_step(stepper_class):
+    """An RHS that raises FloatingPointError (as overlapping spheres do) at a trial stage of an
+    over-long step must lead to a shorter step, not a failed run."""
+    from colloidkit.integrators.rk import CashKarpStepper
+    from colloidkit.integrators.rkc import RKCStepper
+
+    def decay(_t, y):
+        if y[0] < -0.1:  # only an over-long trial step reaches it: the solution is exp(-t) > 0
+            raise FloatingPointError("rejected state")
+        return -y
+
+    cls = {"cash_karp": CashKarpStepper, "rkc": RKCStepper}[stepper_class]
+    stepper = cls(decay, 0.0, np.array([1.0]), 3.0, first_step=10.0, rtol=1e-8, atol=1e-12)
+    while not stepper.finished:
+        stepper.step()
+    assert stepper.y[0] == pytest.approx(np.exp(-3.0), rel=1e-5)  # global error ~1e3 rtol

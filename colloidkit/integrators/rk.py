@@ -73,25 +73,30 @@ def rk_step(
 
     Fills ``K`` (one row per stage, ``K[0] = f``). For an FSAL tableau the last stage is
     evaluated at y_new, so ``K[-1] = f(t + h, y_new)``. Returns None as soon as a stage is
-    non-finite. With ``compiled`` (an autonomous ``fun``'s CompiledRate) the stages before
-    y_new are evaluated there, with the same arithmetic.
+    non-finite or its evaluation raises FloatingPointError (a state the model rejects, such
+    as overlapping spheres: the step is retried shorter). With ``compiled`` (an autonomous
+    ``fun``'s CompiledRate) the stages before y_new are evaluated there, with the same
+    arithmetic.
     """
     n_explicit = len(C) - 1 if fsal else len(C)
     K[0] = f
-    if compiled is not None:
-        compiled.runge_kutta_stages(y, h, A, K, n_explicit)
-        if not all_finite(K[1:n_explicit]):
-            return None
-    else:
-        for s in range(1, n_explicit):
-            K[s] = fun(t + C[s] * h, add_combination(y, h, A[s], K, s))
-            if not all_finite(K[s]):
+    try:
+        if compiled is not None:
+            compiled.runge_kutta_stages(y, h, A, K, n_explicit)
+            if not all_finite(K[1:n_explicit]):
                 return None
-    y_new = add_combination(y, h, B, K, n_explicit)
-    if fsal:
-        K[-1] = fun(t + h, y_new)
-        if not all_finite(K[-1]):
-            return None
+        else:
+            for s in range(1, n_explicit):
+                K[s] = fun(t + C[s] * h, add_combination(y, h, A[s], K, s))
+                if not all_finite(K[s]):
+                    return None
+        y_new = add_combination(y, h, B, K, n_explicit)
+        if fsal:
+            K[-1] = fun(t + h, y_new)
+            if not all_finite(K[-1]):
+                return None
+    except FloatingPointError:  # e.g. a trial stage with overlapping spheres
+        return None
     return y_new, add_combination(np.zeros_like(y), h, E, K, len(C))
 
 
@@ -205,7 +210,10 @@ class RungeKuttaStepper(BaseStepper):
             y_new, err = trial
             err_norm = scaled_error_norm(err, y, y_new, self.rtol, self.atol)
             if err_norm <= 1.0:
-                f_new = self._K[-1].copy() if self.fsal else self._fun(t_new, y_new)
+                try:
+                    f_new = self._K[-1].copy() if self.fsal else self._fun(t_new, y_new)
+                except FloatingPointError:
+                    f_new = np.full_like(y_new, np.nan)
                 if all_finite(f_new):
                     break
                 cause = "non-finite derivative at the new state"

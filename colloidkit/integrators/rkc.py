@@ -233,8 +233,13 @@ class RKCStepper(BaseStepper):
             if self.direction * (t_new - self.t_bound) > 0:
                 t_new = self.t_bound
             h = t_new - self.t
-            y_new, s = self._trial(h)
-            f_new = self._fun(t_new, y_new)
+            try:
+                y_new, s = self._trial(h)
+                f_new = self._fun(t_new, y_new)
+            except FloatingPointError as exc:  # e.g. a trial stage with overlapping spheres
+                cause = f"evaluation failed: {exc}"
+                h_abs *= 0.1
+                continue
             if not (all_finite(y_new) and all_finite(f_new)):
                 cause = "non-finite derivative"
                 h_abs *= 0.1

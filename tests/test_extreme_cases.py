@@ -115,12 +115,18 @@ def test_stable_lattice_is_not_flagged(builtin_registry):
 @pytest.mark.slow
 def test_shear_rate_1e_5_converges_or_is_flagged(builtin_registry):
     """gamma-dot = 1e-5, a stiffness ratio G0/(eta gamma-dot) ~ 2e4: bounded to 60 cycles; the
-    averages must be finite with the energy balance closed, steady or flagged as not."""
-    _, s = _run(builtin_registry, flow={"mode": "rate", "shear_rate": 1e-5},
-                run={"max_cycles": 60})
+    averages must be finite, steady or flagged as not, with the energy balance closed: below
+    the run's own ``energy_balance_tol`` (unflagged) and falling with rtol, i.e. integration
+    error. Measured residuals: 1.0e-4 at the default rtol 1e-6 (sessions 5 and 6: 0.996e-4 and
+    1.04e-4 on round-off-different trajectories), 3.0e-4 at 3e-6, 3.1e-5 at 1e-7."""
+    flow, bounded = {"mode": "rate", "shear_rate": 1e-5}, {"max_cycles": 60}
+    config, s = _run(builtin_registry, flow=flow, run=bounded)
     assert np.isfinite([s["shear_stress"], s["viscosity"]]).all()
-    assert s["energy_balance_error"] < 1e-4
     assert s["steady"] or any("not steady" in f for f in s["flags"])
+    assert s["energy_balance_error"] < config.run.energy_balance_tol
+    assert not any("energy balance" in f for f in s["flags"])
+    _, tight = _run(builtin_registry, flow=flow, run=bounded, integrator={"rtol": 1e-7})
+    assert tight["energy_balance_error"] < 0.5 * s["energy_balance_error"]
 
 
 def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):

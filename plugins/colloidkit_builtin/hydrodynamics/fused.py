@@ -23,12 +23,7 @@ from colloidkit.instant_kernels import linear_flow_response
 from colloidkit.integrators.rk import add_combination
 from colloidkit.integrators.rkc import chebyshev_stage
 from colloidkit_builtin.electrostatics.kernels import converged_sum
-from colloidkit_builtin.hydrodynamics.stokesian import (
-    ORIGIN,
-    OverlapError,
-    _fixed_ewald_arguments,
-    lubrication_tables,
-)
+from colloidkit_builtin.hydrodynamics.stokesian import ORIGIN, OverlapError, lubrication_tables
 from colloidkit_builtin.hydrodynamics.stokesian_kernels import (
     far_field_resistance_te,
     stokesian_resistance_te,
@@ -86,12 +81,11 @@ def compiled_rate(potential, hydrodynamics, relaxation_basis: np.ndarray,
     would silently compute the old kernels: on a mismatch the functions are recompiled and
     checked again, and if they still differ the components are used, with a warning.
     """
-    from colloidkit_builtin.hydrodynamics.stokesian import Stokesian
-
-    lubricated = isinstance(hydrodynamics, Stokesian)
-    cutoff = float(hydrodynamics.params.lubrication_cutoff) if lubricated else 4.0
-    args = (potential.kernel_arguments(), _fixed_ewald_arguments(hydrodynamics.params.ewald_tol),
-            lubricated, (cutoff, *lubrication_tables()),
+    ewald, lubrication = hydrodynamics.kernel_arguments()
+    lubricated = lubrication is not None
+    if not lubricated:  # unused, but one argument type keeps one compiled signature
+        lubrication = (4.0, *lubrication_tables())
+    args = (potential.kernel_arguments(), ewald, lubricated, lubrication,
             np.ascontiguousarray(relaxation_basis, dtype=float), bool(stress_controlled),
             float(control))
     y = np.concatenate([CHECK_LATTICE.ravel(), np.zeros(11)])

@@ -156,6 +156,11 @@ class FarField(Hydrodynamics):
         self._kernel = kern.far_field_resistance_te
         self._fixed = _fixed_ewald_arguments(self.params.ewald_tol)
 
+    def kernel_arguments(self) -> tuple[tuple, None]:
+        """(Ewald arguments, None): the X-independent kernel arguments after (cell, positions),
+        and no lubrication (for compiled callers such as ``hydrodynamics.fused``)."""
+        return self._fixed, None
+
     def resistance(self, lattice: np.ndarray) -> np.ndarray:
         return self._kernel(np.ascontiguousarray(lattice, dtype=np.float64), ORIGIN,
                             *self._fixed)
@@ -173,8 +178,14 @@ class Stokesian(Hydrodynamics):
         super().__init__(params)
         self._kernel = kern.stokesian_resistance_te
         # X-independent arguments and tables: built once, outside the time loop
-        self._fixed = (*_fixed_ewald_arguments(self.params.ewald_tol),
-                       float(self.params.lubrication_cutoff), *lubrication_tables())
+        self._ewald = _fixed_ewald_arguments(self.params.ewald_tol)
+        self._lubrication = (float(self.params.lubrication_cutoff), *lubrication_tables())
+        self._fixed = (*self._ewald, *self._lubrication)
+
+    def kernel_arguments(self) -> tuple[tuple, tuple]:
+        """(Ewald arguments, lubrication arguments): the X-independent kernel arguments after
+        (cell, positions), for compiled callers such as ``hydrodynamics.fused``."""
+        return self._ewald, self._lubrication
 
     def resistance(self, lattice: np.ndarray) -> np.ndarray:
         return _checked(*self._kernel(np.ascontiguousarray(lattice, dtype=np.float64), ORIGIN,

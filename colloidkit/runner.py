@@ -172,7 +172,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
         f, inst = evaluate(y)
     except (np.linalg.LinAlgError, FloatingPointError) as exc:
         raise RunFailed(f"cannot evaluate the initial lattice: {exc}", series.arrays()) from exc
-    if not np.all(np.isfinite(f)):
+    if not all_finite(f):
         raise RunFailed("non-finite rates at the initial lattice", series.arrays())
     series.add(t, y, inst)
     boundaries = [Boundary(0.0, y[9:].copy(), inst.energy)]

@@ -135,6 +135,7 @@ class RungeKuttaStepper(BaseStepper):
     E: ClassVar[np.ndarray]
     n_stages: ClassVar[int]
     fsal: ClassVar[bool]
+    n_explicit: ClassVar[int]
     stability_boundary: ClassVar[float]
     stiffness_stage: ClassVar[int | None]
 
@@ -145,6 +146,7 @@ class RungeKuttaStepper(BaseStepper):
         cls.fsal = bool(
             cls.C[-1] == 1.0 and cls.B[-1] == 0.0 and np.array_equal(cls.A[-1, :-1], cls.B[:-1])
         )
+        cls.n_explicit = cls.n_stages - 1 if cls.fsal else cls.n_stages  # stages before y_new
         cls.stability_boundary = real_stability_boundary(cls.A, cls.B)
         last = cls.n_stages - 1 if cls.fsal else cls.n_stages
         unit = [s for s in range(1, last) if cls.C[s] == 1.0]
@@ -199,7 +201,7 @@ class RungeKuttaStepper(BaseStepper):
                 t_new = self.t_bound
             h = t_new - t
             if self._compiled is not None:
-                self.nfev += (self.n_stages - 1 if self.fsal else self.n_stages) - 1
+                self.nfev += self.n_explicit - 1  # the stages after K[0], evaluated there
             trial = rk_step(self._fun, t, y, self._f, h, self.A, self.B, self.C, self.E,
                             self.fsal, self._K, self._compiled)
             rejections += 1

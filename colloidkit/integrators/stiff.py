@@ -15,7 +15,13 @@ from typing import ClassVar
 
 import numpy as np
 
-from colloidkit.integrators.base import RHS, BaseStepper, IntegratorParams, stepper_options
+from colloidkit.integrators.base import (
+    RHS,
+    BaseStepper,
+    IntegratorParams,
+    all_finite,
+    stepper_options,
+)
 from colloidkit.interfaces import Integrator
 
 Jacobian = Callable[[float, np.ndarray], np.ndarray]
@@ -70,7 +76,7 @@ class ScipyStepper(BaseStepper):
 
     def _checked_fun(self, t: float, y: np.ndarray) -> np.ndarray:
         f = self._fun(t, y)
-        if not np.all(np.isfinite(f)):
+        if not all_finite(f):
             raise self._fail(f"non-finite derivative at trial time {float(t)!r}", self.h_last)
         return f
 

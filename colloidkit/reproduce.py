@@ -371,7 +371,7 @@ def static_table(report: Report) -> None:
     for row in paper_tables()["table_II"]:
         g0 = _statics(row["lattice"], row["phi"], row["kappa"], "dilute")["G0"]
         report.add(f"G0 {row['lattice']} phi={row['phi']} kappa={row['kappa']}", g0, row["G0"],
-                   0.0, "exact lattice sum (tail < 1e-12)")
+                   0.0, "exact lattice sum (tail bounded by potential.tolerance)")
 
 
 def yield_stresses(report: Report, out: Path, quick: bool) -> dict[str, float]:

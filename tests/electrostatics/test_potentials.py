@@ -243,7 +243,7 @@ def test_cutoff_geometry_is_the_shortest_vector_and_a_lower_bound_of_the_sums(cl
 
 def test_looser_tolerance_gives_a_shorter_cutoff_with_a_larger_bound():
     x = build("fcc2", 0.33)
-    tight = DebyeHuckel.from_dict({"kappa": 2.0}).truncation_error(x)
+    tight = DebyeHuckel.from_dict({"kappa": 2.0, "tolerance": 1e-12}).truncation_error(x)
     loose = DebyeHuckel.from_dict({"kappa": 2.0, "tolerance": 1e-6}).truncation_error(x)
     assert loose.r_cut < tight.r_cut
     assert tight.energy_rel < 1e-12 < loose.energy_rel < 1e-6

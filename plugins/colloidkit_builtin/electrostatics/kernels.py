@@ -53,6 +53,10 @@ SUBHARMONIC = 5.0
 #: The shell whose sum bounds each lattice sum from below: 0 < |y| <= SHELL * l (l the shortest
 #: basis vector), which holds the nearest neighbours of fcc and bcc even when slightly strained.
 SHELL = 1.5
+#: Default bound on the relative truncation error. The bound is rigorous and loose: at fcc2,
+#: phi = 0.33, kappa = 2 the true error in n<xF> is 5e-12 (4e-14 at 1e-12, whose radius 19.4 a
+#: instead of 17.0 a makes the sum 1.3-1.7x dearer; docs/accuracy.md).
+DEFAULT_TOLERANCE = 1e-10
 
 
 @numba.njit(cache=True, inline="always")
@@ -347,8 +351,9 @@ class ScreenedParams(Params):
 
     kappa: float = Field(gt=0.0, allow_inf_nan=False,
                          description="inverse Debye screening length, units 1/a (eq. 5)")
-    tolerance: float = Field(default=1e-12, gt=0.0, lt=1e-2, allow_inf_nan=False,
-                             description="relative truncation error of the lattice sums")
+    tolerance: float = Field(default=DEFAULT_TOLERANCE, gt=0.0, lt=1e-2, allow_inf_nan=False,
+                             description="bound on the relative truncation error of the "
+                                         "lattice sums")
 
 
 class TruncationError(NamedTuple):

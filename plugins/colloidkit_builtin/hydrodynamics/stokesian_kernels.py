@@ -14,7 +14,10 @@ import numba
 import numpy as np
 
 from colloidkit_builtin.hydrodynamics._ewald_kernels import ewald_mobility
-from colloidkit_builtin.hydrodynamics.twosphere.assemble import sphere_one_blocks_nb
+from colloidkit_builtin.hydrodynamics.twosphere.assemble import (
+    add_sphere_one_blocks,
+    pair_scratch,
+)
 from colloidkit_builtin.hydrodynamics.twosphere.table import interpolate_scalars_into
 
 
@@ -59,9 +62,12 @@ def lubrication_correction(cell, positions, s_cut, x0, inv_dx, coef, lub, contac
     far = np.empty(22)
     rvec = np.empty(3)
     r_min = np.inf
+    scratch = pair_scratch()
     for a in range(n):
         own = np.zeros((11, 11))
+        diagonal = out[11 * a:11 * a + 11, 11 * a:11 * a + 11]
         for b in range(n):
+            coupling = out[11 * a:11 * a + 11, 11 * b:11 * b + 11]
             # image n of b is within s_cut of a only if |n - centre|_i <= reach_i, and along
             # n3 only inside the sphere (a quadratic in n3)
             for i in range(3):
@@ -103,14 +109,11 @@ def lubrication_correction(cell, positions, s_cut, x0, inv_dx, coef, lub, contac
                         far_field_scalars_into(r, far, ff_s0, ff_inv_h, ff_coef)
                         for m in range(22):
                             exact[m] -= far[m]
-                        first, second = sphere_one_blocks_nb(rvec, exact, a == b)
-                        for p in range(11):
-                            for q in range(11):
-                                if a == b:
-                                    own[p, q] += first[p, q]
-                                else:
-                                    out[11 * a + p, 11 * a + q] += first[p, q]
-                                    out[11 * a + p, 11 * b + q] += second[p, q]
+                        if a == b:
+                            add_sphere_one_blocks(rvec, exact, True, own, own, scratch)
+                        else:
+                            add_sphere_one_blocks(rvec, exact, False, diagonal, coupling,
+                                                  scratch)
         for p in range(11):
             for q in range(11):
                 out[11 * a + p, 11 * a + q] += own[p, q] * (1.0 + _PARITY[p] * _PARITY[q])

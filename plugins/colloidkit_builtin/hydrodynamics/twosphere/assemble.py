@@ -31,8 +31,10 @@ import numpy as np
 from colloidkit.tensors import BASIS
 
 __all__ = [
+    "add_sphere_one_blocks",
     "pair_resistance_matrix",
     "pair_resistance_matrix_nb",
+    "pair_scratch",
     "scalar_blocks",
     "sphere_one_blocks_nb",
 ]
@@ -129,7 +131,8 @@ def pair_resistance_matrix(rvec: np.ndarray, scalars: np.ndarray | None = None) 
 
 
 @numba.njit(cache=True)
-def _structures(d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _structures_into(d: np.ndarray, v: np.ndarray, w: np.ndarray, dxw: np.ndarray,
+                     ww: np.ndarray) -> None:
     """Basis projections that every block is a combination of (B_a: orthonormal basis).
 
     v_a = B_a:dd, w_a = B_a·d.  Then (B_a contracted on the first two indices)
@@ -137,29 +140,28 @@ def _structures(d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
       ε_ikl d_l d_j + ε_jkl d_l d_i -> 2 (d × w_a)_k;
       B_a:d0:B_b = 1.5 v_a v_b, B_a:d1:B_b = 2 (w_a·w_b - v_a v_b),
       B_a:d2:B_b = δ_ab - 2 w_a·w_b + v_a v_b / 2.
-    Returns (v, w, dxw, ww) with shapes (5,), (5, 3), (5, 3), (5, 5).
+    Writes v (5,), w (5, 3), dxw (5, 3) and ww (5, 5).
     """
-    v = np.zeros(5)
-    w = np.zeros((5, 3))
     for a in range(5):
+        va = 0.0
         for i in range(3):
+            wi = 0.0
             for j in range(3):
-                w[a, i] += _BASIS[a, i, j] * d[j]
-            v[a] += w[a, i] * d[i]
-    dxw = np.empty((5, 3))
+                wi += _BASIS[a, i, j] * d[j]
+            w[a, i] = wi
+            va += wi * d[i]
+        v[a] = va
     for a in range(5):
         dxw[a, 0] = d[1] * w[a, 2] - d[2] * w[a, 1]
         dxw[a, 1] = d[2] * w[a, 0] - d[0] * w[a, 2]
         dxw[a, 2] = d[0] * w[a, 1] - d[1] * w[a, 0]
-    ww = np.empty((5, 5))
     for a in range(5):
         for b in range(5):
             ww[a, b] = w[a, 0] * w[b, 0] + w[a, 1] * w[b, 1] + w[a, 2] * w[b, 2]
-    return v, w, dxw, ww
 
 
 @numba.njit(cache=True)
-def _fill_block(
+def _add_block(
     out: np.ndarray,
     r0: int,
     c0: int,
@@ -171,7 +173,7 @@ def _fill_block(
     dxw: np.ndarray,
     ww: np.ndarray,
 ) -> None:
-    """Write R^{αβ} (11x11) at out[r0:, c0:]; sc: 11 scalars of (α, β), sq: of (β, α)."""
+    """Add R^{αβ} (11x11) to out[r0:, c0:]; sc: 11 scalars of (α, β), sq: of (β, α)."""
     pi = np.pi
     xa, ya, yb, xc, yc = sc[0], sc[1], sc[2], sc[3], sc[4]
     xg, yg, yh, xm, ym, zm = sc[5], sc[6], sc[7], sc[8], sc[9], sc[10]
@@ -180,8 +182,8 @@ def _fill_block(
         for j in range(3):
             dd = d[i] * d[j]
             delta = 1.0 if i == j else 0.0
-            out[r0 + i, c0 + j] = 6.0 * pi * (xa * dd + ya * (delta - dd))
-            out[r0 + 3 + i, c0 + 3 + j] = 8.0 * pi * (xc * dd + yc * (delta - dd))
+            out[r0 + i, c0 + j] += 6.0 * pi * (xa * dd + ya * (delta - dd))
+            out[r0 + 3 + i, c0 + 3 + j] += 8.0 * pi * (xc * dd + yc * (delta - dd))
     for i in range(3):
         for j in range(3):
             # ε_ijk d_k
@@ -190,78 +192,98 @@ def _fill_block(
             else:
                 k = 3 - i - j
                 epsd = d[k] if (j - i) % 3 == 1 else -d[k]
-            out[r0 + 3 + i, c0 + j] = 4.0 * pi * yb * epsd  # T_i from U_j
-            out[r0 + j, c0 + 3 + i] = 4.0 * pi * ybq * epsd  # F_j from Ω_i: (B^βα)ᵀ
+            out[r0 + 3 + i, c0 + j] += 4.0 * pi * yb * epsd  # T_i from U_j
+            out[r0 + j, c0 + 3 + i] += 4.0 * pi * ybq * epsd  # F_j from Ω_i: (B^βα)ᵀ
     for a in range(5):
         for k in range(3):
             tx = v[a] * d[k]
             ty = 2.0 * (w[a, k] - v[a] * d[k])
             th = 2.0 * dxw[a, k]
-            out[r0 + 6 + a, c0 + k] = 4.0 * pi * (xg * tx + yg * ty)
-            out[r0 + k, c0 + 6 + a] = 4.0 * pi * (xgq * tx + ygq * ty)
-            out[r0 + 6 + a, c0 + 3 + k] = 8.0 * pi * yh * th
-            out[r0 + 3 + k, c0 + 6 + a] = 8.0 * pi * yhq * th
+            out[r0 + 6 + a, c0 + k] += 4.0 * pi * (xg * tx + yg * ty)
+            out[r0 + k, c0 + 6 + a] += 4.0 * pi * (xgq * tx + ygq * ty)
+            out[r0 + 6 + a, c0 + 3 + k] += 8.0 * pi * yh * th
+            out[r0 + 3 + k, c0 + 6 + a] += 8.0 * pi * yhq * th
     for a in range(5):
         for b in range(5):
             vv = v[a] * v[b]
             m0 = 1.5 * vv
             m1 = 2.0 * (ww[a, b] - vv)
             m2 = (1.0 if a == b else 0.0) - 2.0 * ww[a, b] + 0.5 * vv
-            out[r0 + 6 + a, c0 + 6 + b] = 20.0 * pi / 3.0 * (xm * m0 + ym * m1 + zm * m2)
+            out[r0 + 6 + a, c0 + 6 + b] += 20.0 * pi / 3.0 * (xm * m0 + ym * m1 + zm * m2)
 
 
 @numba.njit(cache=True)
-def _split_scalars(scalars22: np.ndarray
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The 11 scalars of each block pair (1,1), (1,2), (2,1), (2,2) from the 22 in K&K order
-    (equal spheres: the (2,2) and (2,1) ones differ from (1,1), (1,2) only in the sign of the
-    scalars odd in d)."""
-    s11 = np.empty(11)
-    s12 = np.empty(11)
-    s21 = np.empty(11)
-    s22 = np.empty(11)
+def _split_scalars_into(scalars22: np.ndarray, split: np.ndarray) -> None:
+    """The 11 scalars of each block pair (1,1), (1,2), (2,1), (2,2) (rows of split, (4, 11))
+    from the 22 in K&K order (equal spheres: the (2,2) and (2,1) ones differ from (1,1), (1,2)
+    only in the sign of the scalars odd in d)."""
     for k in range(11):
         sign = -1.0 if (k == 2 or k == 5 or k == 6) else 1.0  # Y^B, X^G, Y^G are odd in d
-        s11[k] = scalars22[2 * k]
-        s12[k] = scalars22[2 * k + 1]
-        s21[k] = sign * s12[k]
-        s22[k] = sign * s11[k]
-    return s11, s12, s21, s22
+        split[0, k] = scalars22[2 * k]
+        split[1, k] = scalars22[2 * k + 1]
+        split[2, k] = sign * split[1, k]
+        split[3, k] = sign * split[0, k]
+
+
+@numba.njit(cache=True)
+def pair_scratch() -> tuple[np.ndarray, ...]:
+    """Work arrays of ``add_sphere_one_blocks`` (allocate once, reuse for every pair)."""
+    return (np.empty(3), np.empty((4, 11)), np.empty((2, 11)), np.empty(5), np.empty((5, 3)),
+            np.empty((5, 3)), np.empty((5, 5)))
+
+
+@numba.njit(cache=True)
+def _prepare(rvec: np.ndarray, scalars22: np.ndarray, scratch: tuple) -> None:
+    d, split, _, v, w, dxw, ww = scratch
+    r = np.sqrt(rvec[0] ** 2 + rvec[1] ** 2 + rvec[2] ** 2)
+    for i in range(3):
+        d[i] = rvec[i] / r
+    _split_scalars_into(scalars22, split)
+    _structures_into(d, v, w, dxw, ww)
 
 
 @numba.njit(cache=True)
 def pair_resistance_matrix_nb(rvec: np.ndarray, scalars22: np.ndarray) -> np.ndarray:
     """njit twin of `pair_resistance_matrix`: rvec = x2 - x1 (radii), scalars22 in K&K order."""
-    r = np.sqrt(rvec[0] ** 2 + rvec[1] ** 2 + rvec[2] ** 2)
-    d = rvec / r
-    s11, s12, s21, s22 = _split_scalars(scalars22)
-    v, w, dxw, ww = _structures(d)
-    out = np.empty((22, 22))
-    _fill_block(out, 0, 0, d, s11, s11, v, w, dxw, ww)
-    _fill_block(out, 0, 11, d, s12, s21, v, w, dxw, ww)
-    _fill_block(out, 11, 0, d, s21, s12, v, w, dxw, ww)
-    _fill_block(out, 11, 11, d, s22, s22, v, w, dxw, ww)
+    scratch = pair_scratch()
+    _prepare(rvec, scalars22, scratch)
+    d, split, _, v, w, dxw, ww = scratch
+    out = np.zeros((22, 22))
+    _add_block(out, 0, 0, d, split[0], split[0], v, w, dxw, ww)
+    _add_block(out, 0, 11, d, split[1], split[2], v, w, dxw, ww)
+    _add_block(out, 11, 0, d, split[2], split[1], v, w, dxw, ww)
+    _add_block(out, 11, 11, d, split[3], split[3], v, w, dxw, ww)
     return out
+
+
+@numba.njit(cache=True)
+def add_sphere_one_blocks(rvec: np.ndarray, scalars22: np.ndarray, self_image: bool,
+                          first: np.ndarray, second: np.ndarray, scratch: tuple) -> None:
+    """Add sphere 1's rows of `pair_resistance_matrix_nb` to first (R^11) and second (R^12),
+    each 11x11, allocation-free (``scratch`` from ``pair_scratch``).
+
+    With ``self_image`` sphere 2 is a periodic image of sphere 1, so both blocks act on the
+    same velocities: adds R^11 + R^12 to first (second untouched) from one block fill (the
+    blocks are linear in the scalars, and R^12's transposed entries use the (2, 1) scalars).
+    """
+    _prepare(rvec, scalars22, scratch)
+    d, split, sums, v, w, dxw, ww = scratch
+    if self_image:
+        for k in range(11):
+            sums[0, k] = split[0, k] + split[1, k]
+            sums[1, k] = split[0, k] + split[2, k]
+        _add_block(first, 0, 0, d, sums[0], sums[1], v, w, dxw, ww)
+    else:
+        _add_block(first, 0, 0, d, split[0], split[0], v, w, dxw, ww)
+        _add_block(second, 0, 0, d, split[1], split[2], v, w, dxw, ww)
 
 
 @numba.njit(cache=True)
 def sphere_one_blocks_nb(rvec: np.ndarray, scalars22: np.ndarray, self_image: bool
                          ) -> tuple[np.ndarray, np.ndarray]:
-    """Sphere 1's rows of `pair_resistance_matrix_nb`: (R^11, R^12), each 11x11.
-
-    With ``self_image`` sphere 2 is a periodic image of sphere 1, so both blocks act on the
-    same velocities: returns (R^11 + R^12, zeros) from one block fill (the blocks are linear in
-    the scalars, and R^12's transposed entries use the (2, 1) scalars).
-    """
-    r = np.sqrt(rvec[0] ** 2 + rvec[1] ** 2 + rvec[2] ** 2)
-    d = rvec / r
-    s11, s12, s21, _ = _split_scalars(scalars22)
-    v, w, dxw, ww = _structures(d)
-    first = np.empty((11, 11))
+    """Sphere 1's rows of `pair_resistance_matrix_nb`: (R^11, R^12), each 11x11; with
+    ``self_image`` (R^11 + R^12, zeros) (``add_sphere_one_blocks``)."""
+    first = np.zeros((11, 11))
     second = np.zeros((11, 11))
-    if self_image:
-        _fill_block(first, 0, 0, d, s11 + s12, s11 + s21, v, w, dxw, ww)
-    else:
-        _fill_block(first, 0, 0, d, s11, s11, v, w, dxw, ww)
-        _fill_block(second, 0, 0, d, s12, s21, v, w, dxw, ww)
+    add_sphere_one_blocks(rvec, scalars22, self_image, first, second, pair_scratch())
     return first, second

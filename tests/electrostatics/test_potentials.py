@@ -200,7 +200,7 @@ def test_cutoff_convergence_e20_versus_e30(row):
 
 
 @pytest.mark.parametrize("cls", POTENTIALS)
-@pytest.mark.parametrize(("kind", "phi", "kappa"), CASES)
+@pytest.mark.parametrize(("kind", "phi", "kappa"), CASES + [("fcc2", 0.33, 16.0)])
 def test_truncation_bound_covers_the_dropped_tail(cls, kind, phi, kappa):
     pot = cls.from_dict({"kappa": kappa})
     x = sheared(build(kind, phi), 0.25)

@@ -15,9 +15,12 @@ than the shortest basis vector l), so the balls B(y, p) about the lattice points
 The majorants F(r) = e^{-kappa (r - 2)} sum_k c_k r^k (k = -1..2, c_k >= 0) of each term are
 subharmonic for kappa r >= (k + 1 + sqrt(k + 1)), so kappa r >= 5 covers every k, and a
 subharmonic function at a point is at most its mean over a ball about that point. Summing over
-the disjoint balls of the points with |y| >= r_c (kappa (r_c - p) >= 5):
+the disjoint balls B(y, rho), rho <= p, of the points with |y| >= r_c (kappa (r_c - rho) >= 5):
 
-    sum_{|y| >= r_c} F(|y|) <= (3 / p^3) int_{r_c - p}^inf t^2 F(t) dt.
+    sum_{|y| >= r_c} F(|y|) <= (3 / rho^3) int_{r_c - rho}^inf t^2 F(t) dt,
+
+with rho = min(p, 3 / kappa), where (3 / rho^3) e^{kappa rho} is least (session 7: for
+kappa = 16 rho = p overstated the tail by ~1e5).
 
 r_c is the smallest radius for which each tail is below ``tolerance`` times a lower bound of the
 sum it truncates: the same sum over the shell 0 < |y| <= 1.5 l (``SHELL``), phi sum u for V and
@@ -195,9 +198,18 @@ def _log_sum_exp(values: np.ndarray) -> float:
 
 
 @numba.njit(cache=True)
-def _log_tails(coef: np.ndarray, kappa: float, det: float, p: float, r_cut: float) -> np.ndarray:
-    """log of the three tail bounds (module docstring); requires kappa (r_cut - p) >= 5."""
-    lo = r_cut - p
+def _ball_radius(kappa: float, p: float) -> float:
+    """Radius rho <= p of the balls the tail bound averages over: any rho <= p keeps them
+    disjoint, and (3 / rho^3) e^{kappa rho} is least at rho = 3 / kappa."""
+    return min(p, 3.0 / kappa)
+
+
+@numba.njit(cache=True)
+def _log_tails(coef: np.ndarray, kappa: float, det: float, rho: float, r_cut: float
+               ) -> np.ndarray:
+    """log of the three tail bounds (module docstring) with balls of radius rho; requires
+    kappa (r_cut - rho) >= 5."""
+    lo = r_cut - rho
     # K_m = e^{kappa lo} int_lo^inf t^m e^{-kappa t} dt = sum_j m!/j! lo^j / kappa^(m-j+1), m = 1..4
     k_m = np.empty(4)
     for m in range(1, 5):
@@ -214,7 +226,7 @@ def _log_tails(coef: np.ndarray, kappa: float, det: float, p: float, r_cut: floa
         k_m[m - 1] = total
     out = np.empty(3)
     # phi (3 / p^3) e^{-kappa (lo - 2)} sum_k c_k K_{k+2}, phi = (4 pi / 3) / det
-    pref = math.log(SPHERE_VOLUME / det * 3.0 / p ** 3) - kappa * (lo - 2.0)
+    pref = math.log(SPHERE_VOLUME / det * 3.0 / rho ** 3) - kappa * (lo - 2.0)
     for q in range(3):
         s = 0.0
         for k in range(4):
@@ -245,10 +257,11 @@ def cutoff_radius(
     log_g = math.log(2.0) + _log_terms(code, kappa, ell)[1]
     targets = np.array([log_tol + log_phi + log_u, log_tol + log_phi + log_f,
                         log_tol + log_phi + log_g])
-    r = max(p + SUBHARMONIC / kappa, SHELL * ell * (1.0 + 1e-9))
+    rho = _ball_radius(kappa, p)
+    r = max(rho + SUBHARMONIC / kappa, SHELL * ell * (1.0 + 1e-9))
     # d(log tail)/dr lies in (-kappa, 0): the step deficit/kappa never overshoots the root
     for _ in range(200):
-        d = _deficit(_log_tails(coef, kappa, det, p, r), targets, with_modulus)
+        d = _deficit(_log_tails(coef, kappa, det, rho, r), targets, with_modulus)
         if d <= 0.0:
             break
         r += d / kappa + 1e-12 * r
@@ -259,9 +272,10 @@ def cutoff_radius(
 def tail_bounds(coef: np.ndarray, kappa: float, x: np.ndarray, r_cut: float) -> np.ndarray:
     """Upper bounds on the truncated tails of V, |n<xF>|_F and |G0| beyond r_cut."""
     _, det, p, _, _ = _geometry(x)
-    if kappa * (r_cut - p) < SUBHARMONIC:
+    rho = _ball_radius(kappa, p)
+    if kappa * (r_cut - rho) < SUBHARMONIC:
         return np.full(3, math.inf)
-    return np.exp(_log_tails(coef, kappa, det, p, r_cut))
+    return np.exp(_log_tails(coef, kappa, det, rho, r_cut))
 
 
 @numba.njit(cache=True)

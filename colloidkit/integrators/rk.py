@@ -148,8 +148,7 @@ class RungeKuttaStepper(BaseStepper):
         )
         cls.n_explicit = cls.n_stages - 1 if cls.fsal else cls.n_stages  # stages before y_new
         cls.stability_boundary = real_stability_boundary(cls.A, cls.B)
-        last = cls.n_stages - 1 if cls.fsal else cls.n_stages
-        unit = [s for s in range(1, last) if cls.C[s] == 1.0]
+        unit = [s for s in range(1, cls.n_explicit) if cls.C[s] == 1.0]
         cls.stiffness_stage = unit[-1] if unit else None
 
     def __init__(

@@ -20,6 +20,7 @@ import numpy as np
 
 from colloidkit.compiled import CompiledRate
 from colloidkit.instant_kernels import linear_flow_response
+from colloidkit.integrators.base import all_finite
 from colloidkit.integrators.rk import add_combination
 from colloidkit.integrators.rkc import chebyshev_stage
 from colloidkit_builtin.electrostatics.kernels import converged_sum
@@ -64,7 +65,7 @@ def runge_kutta_stages(y, h, A, K, n, args):
     stops after a non-finite stage (the caller checks K)."""
     for j in range(1, n):
         K[j] = state_rate(add_combination(y, h, A[j], K, j), args)
-        if not np.all(np.isfinite(K[j])):
+        if not all_finite(K[j]):
             return
 
 

@@ -26,6 +26,8 @@ from colloidkit.integrators.interpolate import hermite_interpolate
 from colloidkit.registry import Registry, registry
 from colloidkit.simulation import NQ, Scene, shear_viscosity
 from colloidkit.stability import unstable_direction
+from colloidkit.symmetry import SymmetryWatch, watched_entries
+from colloidkit.tensors import BASIS
 
 #: Stored per accepted step in the time series.
 SERIES_FIELDS = ("t", "strain", "X", "S", "shear_rate", "viscosity", "viscosity_hydrodynamic",
@@ -176,6 +178,11 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
         raise RunFailed("non-finite rates at the initial lattice", series.arrays())
     series.add(t, y, inst)
     boundaries = [Boundary(0.0, y[9:].copy(), inst.energy)]
+    images = scene.relaxation_basis
+    if images is None:
+        images = np.array([scene.constraint.relaxation(b.copy()) for b in BASIS])
+    watch = SymmetryWatch(watched_entries(images))
+    rate_scale = abs(inst.shear_rate)
     key = "shear_stress" if config.flow.mode == "rate" else "shear_rate"
     steady_keys = rc.steady_keys or [key, "N1", "N2"]
     rest_rate = None
@@ -218,6 +225,9 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             f, inst = evaluate(y)
             if not all_finite(f):
                 raise IntegrationError(f"non-finite rates at t = {t:.6g}")
+            rate_scale = max(rate_scale, abs(inst.shear_rate))
+            if rate_scale > 0.0:
+                watch.update(t, inst.velocity_gradient, rate_scale)
             if nsteps % config.output.every == 0:
                 series.add(t, y, inst)
             new_cycle = False
@@ -251,6 +261,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
                 quiet_until = t + 2.0 * math.log(1.0 / SADDLE_KICK) / growth
                 y = y.copy()
                 y[:9] += SADDLE_KICK * np.linalg.norm(y[:9]) * way_out.ravel()
+                watch.reset()  # the departure that follows is the kick's, not round-off's
                 f, inst = evaluate(y)
                 stepper = integrator.stepper(rhs, t, y, math.inf, jac=jac)
                 continue
@@ -277,7 +288,8 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             series.arrays()) from exc
     if nsteps % config.output.every != 0:
         series.add(t, y, inst)
-    summary = _summary(config, steady, boundaries, flowing, stop_reason, inst, t, y, period)
+    summary = _summary(config, steady, boundaries, flowing, stop_reason, inst, t, y, period,
+                       watch.departure_times)
     summary.update(wall_time_s=time.perf_counter() - wall0, rhs_evals=scene.evaluations,
                    steps=nsteps, saddle_escapes=[{"t": a, "growth_rate": b}
                                                  for a, b in saddle_kicks])
@@ -287,10 +299,12 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
 
 def _summary(config: Config, steady: SteadyState | None, boundaries: list[Boundary],
              flowing: bool, stop_reason: str, inst, t: float, y: np.ndarray,
-             period: float) -> dict:
+             period: float, departures: list[float]) -> dict:
     rc = config.run
     out: dict = {}
+    window_start = None  # start time of the averaged cycles
     if steady is not None:
+        window_start = steady.start.t
         out.update(steady.averages)
         out["uncertainty"] = dict(steady.uncertainty)
         out["cycles"] = steady.multiplicity * steady.blocks
@@ -299,6 +313,7 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
         # not converged (flagged below): weighted average of the second half of the run
         from colloidkit.analysis import unsteady_averages
         averages, spread, ncyc = unsteady_averages(boundaries)
+        window_start = boundaries[(len(boundaries) - 1) // 2].t
         out.update(averages)
         out["uncertainty"] = spread
         out["cycles"] = ncyc
@@ -323,10 +338,18 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
                      f"{rc.energy_balance_tol:g}")
     if stop_reason in ("max_cycles", "max_wall_time"):
         flags.append(f"not steady: stopped at {stop_reason} after {len(boundaries) - 1} cycles")
+    seeded = 0 if window_start is None else sum(1 for d in departures if d >= window_start)
+    if seeded:
+        flags.append(
+            f"{seeded} departures from a symmetric path in the averaged cycles grew out of "
+            "round-off: their timing depends on numerical noise, and the averages may, beyond "
+            "the stated uncertainty; check with run.error_estimate: true or another integrator "
+            "(docs/accuracy.md, 'Slips seeded by round-off')")
     out.update(
         steady=steady is not None or not flowing,
         flowing=flowing,
         stop_reason=stop_reason,
+        roundoff_seeded_departures=seeded,
         flags=flags,
         strain_period=period,
         final_time=t,

@@ -157,3 +157,17 @@ def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):
     assert biased < -0.05 * explicit
     for integrator in ({"kind": "auto"}, radau):
         assert abs(mean_stress(integrator) - explicit) < 0.3 * abs(biased), integrator
+
+
+def test_slips_seeded_by_round_off_are_counted_and_flagged(builtin_registry):
+    """fcc2 at rate 1e-4 is held on its symmetric centre line (|G32| ~ 1e-17 of the rate) until
+    the line loses stability, twice per cycle; each slip grows out of round-off, so its timing
+    and the averages depend on numerical noise (docs/accuracy.md): the summary must count the
+    departures in the averaged cycles and flag them. At rate 0.05 the path never sits there."""
+    _, slow = _run(builtin_registry, flow={"mode": "rate", "shear_rate": 1e-4},
+                   run={"max_cycles": 4})
+    assert slow["roundoff_seeded_departures"] >= 2 * slow["cycles"]
+    assert any("grew out of round-off" in f for f in slow["flags"])
+    _, fast = _run(builtin_registry)
+    assert fast["roundoff_seeded_departures"] == 0
+    assert not any("round-off" in f for f in fast["flags"])

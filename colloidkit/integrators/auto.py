@@ -18,8 +18,11 @@ The rule (after Hairer & Wanner, Solving ODEs II, sec. IV.2, and DOPRI5's stiffn
   rates leaves its symmetric centre-line path by the growth of an unstable mode, so any
   asymmetric error seeds its slips: Radau (whose Newton iterates rest on a finite-difference
   Jacobian) at the run's rtol 1e-6 biased the time-averaged stress by -12% at rate 1e-4 and
-  -15% at 1e-5 (docs/accuracy.md). RKC agrees with Cash-Karp alone within the cycle-to-cycle
-  spread at 2.5-7x fewer evaluations.
+  -15% at 1e-5 (docs/accuracy.md). RKC agrees with Cash-Karp alone over the first cycles
+  (within their ~1% spread) at 2.5-7x fewer evaluations, but not over hundreds: those slips
+  grow out of round-off (``colloidkit.symmetry``), and at rate 1e-4 the long-time mean stress
+  with RKC at rtol 1e-6 is 1.7% below that of Cash-Karp alone, which RKC reaches only at
+  rtol <= 1e-8 or max_step <= 10 (docs/accuracy.md, "Slips seeded by round-off").
 * ``radau`` and ``bdf`` run at ``stiff_tolerance_factor`` times rtol and atol (default 1e-3):
   their long steps make errors at the tolerance itself, whereas Cash-Karp's stability-limited
   steps are far more accurate than asked. At 1e-3 Radau's bias falls to ~2%.

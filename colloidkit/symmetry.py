@@ -15,6 +15,7 @@ exceeds ``DEPARTURE_LEVEL`` marks one departure, at that step's time.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 #: |G_ij| / rate scale at or below this counts as zero to round-off (held values are ~1e-12
@@ -32,14 +33,30 @@ def watched_entries(relaxation_images: np.ndarray) -> np.ndarray:
     return np.any(np.abs(np.asarray(relaxation_images)) > 0.0, axis=0)
 
 
+@numba.njit(cache=True)
+def advance_holds(g: np.ndarray, index: np.ndarray, rate_scale: float, streak: np.ndarray,
+                  held: np.ndarray) -> bool:
+    """One step of the hold/departure rule for the entries ``index`` of the flat G ``g``;
+    updates ``streak`` and ``held`` in place and returns True if any held entry departed."""
+    departed = False
+    for k in range(index.size):
+        v = abs(g[index[k]]) / rate_scale
+        streak[k] = streak[k] + 1 if v <= HOLD_FLOOR else 0
+        if streak[k] >= HOLD_STEPS:
+            held[k] = True
+        if held[k] and v > DEPARTURE_LEVEL:
+            held[k] = False
+            departed = True
+    return departed
+
+
 class SymmetryWatch:
     """Counts departures from round-off-level holds of the watched entries of G."""
 
     def __init__(self, entries: np.ndarray) -> None:
-        self._entries = np.asarray(entries, dtype=bool)
-        n = int(self._entries.sum())
-        self._streak = np.zeros(n, dtype=int)
-        self._held = np.zeros(n, dtype=bool)
+        self._index = np.flatnonzero(np.asarray(entries, dtype=bool).ravel())
+        self._streak = np.zeros(self._index.size, dtype=np.int64)
+        self._held = np.zeros(self._index.size, dtype=np.bool_)
         self.departure_times: list[float] = []
 
     def reset(self) -> None:
@@ -49,11 +66,6 @@ class SymmetryWatch:
 
     def update(self, t: float, velocity_gradient: np.ndarray, rate_scale: float) -> None:
         """Record the watched entries of G at time t, in units of ``rate_scale`` (> 0)."""
-        g = np.abs(np.asarray(velocity_gradient)[self._entries]) / rate_scale
-        low = g <= HOLD_FLOOR
-        self._streak = np.where(low, self._streak + 1, 0)
-        self._held |= self._streak >= HOLD_STEPS
-        left = self._held & (g > DEPARTURE_LEVEL)
-        if left.any():
+        g = np.ascontiguousarray(velocity_gradient, dtype=float).ravel()
+        if advance_holds(g, self._index, float(rate_scale), self._streak, self._held):
             self.departure_times.append(float(t))
-            self._held &= ~left

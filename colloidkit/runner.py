@@ -343,8 +343,8 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
         flags.append(
             f"{seeded} departures from a symmetric path in the averaged cycles grew out of "
             "round-off: their timing depends on numerical noise, and the averages may, beyond "
-            "the stated uncertainty; check with run.error_estimate: true or another integrator "
-            "(docs/accuracy.md, 'Slips seeded by round-off')")
+            "the cycle spread; run.error_estimate: true (or another integrator) measures how "
+            "much (docs/accuracy.md, 'Slips seeded by round-off')")
     out.update(
         steady=steady is not None or not flowing,
         flowing=flowing,

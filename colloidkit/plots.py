@@ -496,12 +496,15 @@ def sweep_caption(rows: list[SweepRow], keys: Sequence[str]) -> str:
                        for k in keys)
     wall = [r.cost["wall_time_s"] for r in rows]
     total = sum(w for w in wall if math.isfinite(w))
+    seeded = sum(r.get("roundoff_seeded_departures") > 0 for r in measured)
+    seeding = (f" {seeded} runs have slips seeded by round-off: their averages may depend on "
+               "numerical noise beyond their sigma (docs/accuracy.md)." if seeded else "")
     return (f"{len(rows)} runs: {counts['ok']} steady, {counts['unsteady']} not steady (grey, "
             f"hollow), {counts['at_rest']} at rest and {counts['failed']} failed (grey x on an "
             f"axis at the value they have). 1 sigma over the runs: {spread}. Energy-balance "
             f"residual {_span([r.get('energy_balance_error') for r in measured])}. Cost per run: "
             f"wall time {_span(wall, 3)} s (total {_fmt(total, 3)} s), rhs evals "
-            f"{_span([r.cost['rhs_evals'] for r in rows], 3)}.")
+            f"{_span([r.cost['rhs_evals'] for r in rows], 3)}.{seeding}")
 
 
 def _label(group: tuple[tuple[str, str], ...]) -> str:

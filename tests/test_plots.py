@@ -182,6 +182,7 @@ def test_failed_and_unsteady_rows_are_marked_and_counted(sweep_dir, sweep_pngs, 
     table[0] = {k: (v if k in keep else "") for k, v in table[0].items()} | {
         "failed": "integration failed at t = 1"}
     table[1]["steady"] = "False"
+    table[2]["roundoff_seeded_departures"] = "4"
     with open(copy / "results.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
@@ -191,6 +192,8 @@ def test_failed_and_unsteady_rows_are_marked_and_counted(sweep_dir, sweep_pngs, 
     assert rows[0].get("shear_rate") == pytest.approx(0.2)
     caption = plots.sweep_caption(rows, ("shear_stress",))
     assert "3 runs: 1 steady, 1 not steady" in caption and "0 at rest and 1 failed" in caption
+    assert "1 runs have slips seeded by round-off" in caption
+    assert "seeded" not in plots.sweep_caption(rows[:2], ("shear_stress",))
     pngs = plots.plot_directory(copy)
     # one steady run per curve is too few for a collapse
     assert [p.stem for p in pngs] == ["rheology", "viscosity_parts", "hydrodynamics"]

@@ -62,6 +62,14 @@ class LatticeConfig(_Section):
     perturbation: float = Field(default=0.0, ge=0.0,
                                 description="size of the symmetry-breaking kick to x3 (units a)")
     seed: int = Field(default=0, description="seed of the kick's direction in the e1-e3 plane")
+    noise: float = Field(
+        default=0.0, ge=0.0,
+        description="symmetry-breaking noise during the run: random strains in the allowed "
+                    "motions, of rms noise * sqrt(strain elapsed) per kick (Brownian scaling; "
+                    "seeded by seed). 0: none, slips then grow out of round-off "
+                    "(docs/accuracy.md, 'Slips seeded by round-off')")
+    noise_interval: float = Field(
+        default=0.005, gt=0.0, description="strain between noise kicks (with noise > 0)")
     shear_angle: float = Field(
         default=0.0, description="kinds fcc111, bcc110: angle (degrees) from a nearest-neighbour "
                                  "row of the layer to the flow direction e1; 0 is fcc1 or bcc, "

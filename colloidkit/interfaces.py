@@ -107,6 +107,12 @@ class Stepper(ABC):
     def step(self) -> None:
         """Take one accepted step, updating ``t`` and ``y``; raise RuntimeError on failure."""
 
+    def jump(self, y: np.ndarray, f: np.ndarray) -> bool:
+        """Continue at the current t from state y (derivative f) after an instantaneous kick
+        (``lattice.noise``); return False if this stepper cannot, and the caller restarts it
+        through ``Integrator.restart``. Override for a cheaper continuation."""
+        return False
+
 
 class Integrator(Component):
     """Factory of steppers for dX/dt = G.X (eq. 7) plus quadratures."""

@@ -23,6 +23,7 @@ from colloidkit.config import Config, ConfigError
 from colloidkit.integrators.base import all_finite
 from colloidkit.integrators.errors import IntegrationError
 from colloidkit.integrators.interpolate import hermite_interpolate
+from colloidkit.noise import StrainNoise
 from colloidkit.registry import Registry, registry
 from colloidkit.simulation import NQ, Scene, shear_viscosity
 from colloidkit.stability import unstable_direction
@@ -183,6 +184,9 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
         images = np.array([scene.constraint.relaxation(b.copy()) for b in BASIS])
     watch = SymmetryWatch(watched_entries(images))
     rate_scale = abs(inst.shear_rate)
+    lc = config.lattice
+    noise = (StrainNoise(lc.noise, lc.noise_interval, images, lc.seed) if lc.noise > 0.0
+             else None)
     key = "shear_stress" if config.flow.mode == "rate" else "shear_rate"
     steady_keys = rc.steady_keys or [key, "N1", "N2"]
     rest_rate = None
@@ -248,6 +252,14 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
                 if len(boundaries) - 1 >= rc.max_cycles:
                     stop_reason = "max_cycles"
                     break
+            intervals = 0 if noise is None else noise.due(float(y[9]))
+            if intervals:
+                y = y.copy()
+                y[:9] = noise.kick(y[:9].reshape(3, 3), intervals).ravel()
+                watch.reset()  # slips now grow out of the kicks, not out of round-off
+                f, inst = evaluate(y)
+                if not stepper.jump(y, f):
+                    stepper = integrator.restart(stepper, rhs, y, math.inf, jac=jac)
             if rest_rate is not None and abs(inst.shear_rate) < rest_rate and t >= quiet_until:
                 growth, way_out = unstable_direction(scene, y[:9].reshape(3, 3))
                 if way_out is None or saddles_left == 0:
@@ -294,6 +306,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
                    steps=nsteps, saddle_escapes=[{"t": a, "growth_rate": b}
                                                  for a, b in saddle_kicks])
     summary["period_exact"] = period_exact
+    summary["noise_kicks"] = 0 if noise is None else noise.kicks
     return RunResult(summary, series.arrays(), y[:9].reshape(3, 3).copy(), steady, boundaries)
 
 
@@ -344,7 +357,8 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
             f"{seeded} departures from a symmetric path in the averaged cycles grew out of "
             "round-off: their timing depends on numerical noise, and the averages may, beyond "
             "the cycle spread; run.error_estimate: true (or another integrator) measures how "
-            "much (docs/accuracy.md, 'Slips seeded by round-off')")
+            "much, and lattice.noise seeds them at a stated level instead (docs/accuracy.md, "
+            "'Slips seeded by round-off')")
     out.update(
         steady=steady is not None or not flowing,
         flowing=flowing,

@@ -145,6 +145,13 @@ class AutoStepper(BaseStepper):
         first_step = self._active.h_last if cls is CashKarpStepper else None
         self._active = self._start(cls, first_step)
 
+    def jump(self, y: np.ndarray, f: np.ndarray) -> bool:
+        """Jump the active method (see ``BaseStepper.jump``)."""
+        if not self._active.jump(y, f):
+            return False
+        self._y = self._active.y.reshape(-1)
+        return True
+
     def _step_impl(self) -> None:
         active = self._active
         active.step()

@@ -144,6 +144,16 @@ class BaseStepper(Stepper):
         self.h_last = abs(self.t - t_old)
         self.n_steps += 1
 
+    def jump(self, y: np.ndarray, f: np.ndarray) -> bool:
+        """Continue at the current t from state y with derivative f, as after an instantaneous
+        kick, keeping the step size and what the method knows of the problem. False if this
+        stepper keeps more history than (y, f) and cannot (the caller then restarts it)."""
+        if not hasattr(self, "_f"):
+            return False
+        self._y = np.array(y, dtype=float).reshape(-1)
+        self._f = np.array(f, dtype=float).reshape(-1)
+        return True
+
     @abstractmethod
     def _step_impl(self) -> None:
         """Advance ``t`` and ``_y`` by one accepted step."""

@@ -25,10 +25,9 @@ from colloidkit.integrators.errors import IntegrationError
 from colloidkit.integrators.interpolate import hermite_interpolate
 from colloidkit.noise import StrainNoise
 from colloidkit.registry import Registry, registry
-from colloidkit.simulation import NQ, Scene, shear_viscosity
+from colloidkit.simulation import NQ, Scene, relaxation_images, shear_viscosity
 from colloidkit.stability import unstable_direction
 from colloidkit.symmetry import SymmetryWatch, watched_entries
-from colloidkit.tensors import BASIS
 
 #: Stored per accepted step in the time series.
 SERIES_FIELDS = ("t", "strain", "X", "S", "shear_rate", "viscosity", "viscosity_hydrodynamic",
@@ -179,9 +178,8 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
         raise RunFailed("non-finite rates at the initial lattice", series.arrays())
     series.add(t, y, inst)
     boundaries = [Boundary(0.0, y[9:].copy(), inst.energy)]
-    images = scene.relaxation_basis
-    if images is None:
-        images = np.array([scene.constraint.relaxation(b.copy()) for b in BASIS])
+    images = (scene.relaxation_basis if scene.relaxation_basis is not None
+              else relaxation_images(scene.constraint))
     watch = SymmetryWatch(watched_entries(images))
     rate_scale = abs(inst.shear_rate)
     lc = config.lattice
@@ -326,7 +324,7 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
         # not converged (flagged below): weighted average of the second half of the run
         from colloidkit.analysis import unsteady_averages
         averages, spread, ncyc = unsteady_averages(boundaries)
-        window_start = boundaries[(len(boundaries) - 1) // 2].t
+        window_start = boundaries[len(boundaries) - 1 - ncyc].t
         out.update(averages)
         out["uncertainty"] = spread
         out["cycles"] = ncyc

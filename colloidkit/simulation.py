@@ -45,14 +45,19 @@ def shear_viscosity(resistance: np.ndarray) -> float:
 LINEARITY_TOL = 1e-12
 
 
+def relaxation_images(constraint: Constraint) -> np.ndarray:
+    """The constraint's images of the five basis tensors of E^xF (5x3x3), linear or not."""
+    return np.array([np.asarray(constraint.relaxation(b.copy()), dtype=float) for b in BASIS])
+
+
 def linear_relaxation_basis(constraint: Constraint) -> np.ndarray | None:
-    """The constraint's images of the five basis tensors of E^xF (5x3x3), or None if it is not
-    linear on symmetric traceless tensors (checked on two fixed test tensors).
+    """``relaxation_images`` of the constraint, or None if it is not linear on symmetric
+    traceless tensors (checked on two fixed test tensors).
 
     The plugin contract (``colloidkit.testing``) asks for a linear relaxation; a linear one is
     then evaluated inside the compiled flow kernel, a nonlinear one by calling it.
     """
-    basis = np.array([np.asarray(constraint.relaxation(b.copy()), dtype=float) for b in BASIS])
+    basis = relaxation_images(constraint)
     for weights in (np.array([0.3, -1.1, 0.7, 0.2, -0.5]), np.array([1e3, 2.0, -5e2, 1.0, 7.0])):
         direct = np.asarray(constraint.relaxation(np.einsum("k,kij->ij", weights, BASIS)),
                             dtype=float)

@@ -3,9 +3,10 @@
 fcc2 at low shear rates slides along a mirror-symmetric centre line, on which the lateral
 relaxation G32 vanishes by symmetry. It leaves the line when the line loses stability, by the
 growth of an unstable mode out of whatever breaks the symmetry. In this deterministic model that
-is round-off (|G32| ~ 1e-17 of the rate while the lattice is held on the line), so the moment of
-the slip, and with it every time average, depends on numerical noise: integrator settings move
-the mean stress of fcc2 at rate 1e-4 by ~2% (docs/accuracy.md, "Slips seeded by round-off").
+is round-off (|G32| ~ 1e-12 to 1e-15 of the rate while the lattice is held on the line), so the
+moment of the slip, and with it every time average, depends on numerical noise: integrator
+settings move the mean stress of fcc2 at rate 1e-4 by ~2% (docs/accuracy.md, "Slips seeded by
+round-off").
 
 ``SymmetryWatch`` follows the allowed-motion entries of G (dimensionless: divided by a rate
 scale) step by step. An entry is *held* once it stays at or below ``HOLD_FLOOR`` for
@@ -18,8 +19,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-#: |G_ij| / rate scale at or below this counts as zero to round-off (held values are ~1e-12
-#: and below; a lattice off the symmetric path has ~1e-3 to 1).
+#: |G_ij| / rate scale at or below this counts as zero to round-off (held values measured
+#: 1e-15 to 7e-12; a lattice off the symmetric path has ~1e-3 to 1).
 HOLD_FLOOR = 1e-9
 #: Consecutive steps at the floor that make a hold.
 HOLD_STEPS = 3

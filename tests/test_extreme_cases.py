@@ -160,7 +160,7 @@ def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):
 
 
 def test_slips_seeded_by_round_off_are_counted_and_flagged(builtin_registry):
-    """fcc2 at rate 1e-4 is held on its symmetric centre line (|G32| ~ 1e-17 of the rate) until
+    """fcc2 at rate 1e-4 is held on its symmetric centre line (|G32| ~ 1e-12 of the rate) until
     the line loses stability, twice per cycle; each slip grows out of round-off, so its timing
     and the averages depend on numerical noise (docs/accuracy.md): the summary must count the
     departures in the averaged cycles and flag them. At rate 0.05 the path never sits there."""

@@ -55,7 +55,10 @@ def test_kick_size_grows_like_the_square_root_of_the_strain_elapsed(builtin_regi
     one = StrainNoise(1e-6, 0.005, images, seed=7).kick(x, 1) - x
     four = StrainNoise(1e-6, 0.005, images, seed=7).kick(x, 4) - x
     np.testing.assert_allclose(four, 2.0 * one, rtol=1e-12)
-    assert np.max(np.abs(one)) == pytest.approx(1e-6 * math.sqrt(0.005), rel=3.0)
+    draws = np.random.default_rng(np.random.SeedSequence([7, 1])).standard_normal(5)
+    expected = 1e-6 * math.sqrt(0.005) * np.einsum("k,kij->ij", draws, images)
+    # (I + dF) - I cancels: |dF| ~ 1e-7 keeps ~2e-9 of it exact, hence rtol 1e-8
+    np.testing.assert_allclose(one, expected, rtol=1e-8, atol=1e-24)
 
 
 @pytest.mark.parametrize("name", ["cash_karp", "rkc", "auto"])

@@ -37,7 +37,7 @@ def test_zero_crossings_and_short_dips_are_not_holds():
     """A relaxation rate that changes sign passes zero in one or two steps, however close to
     zero it lands: no hold, no departure. A large relaxation that never sat at zero neither."""
     watch = SymmetryWatch(LATERAL)
-    _feed(watch, [0.2, 0.01, 1e-12, -0.01, -0.2, 1e-15, 0.0, 0.3, np.sin(np.arange(50))[0]])
+    _feed(watch, [0.2, 0.01, 1e-12, -0.01, -0.2, 1e-15, 0.0, 0.3, 0.0])
     assert watch.departure_times == []
     _feed(watch, np.sin(0.3 * np.arange(200)))
     assert watch.departure_times == []

@@ -166,7 +166,8 @@ class RunConfig(_Section):
                                  description="rerun at tenfold tighter tolerances")
     ensemble: int = Field(default=1, ge=1, le=64,
                           description="runs with lattice.seed, seed+1, ...; their spread is an "
-                                      "uncertainty component (needs lattice.perturbation > 0)")
+                                      "uncertainty component (needs lattice.perturbation > 0 or "
+                                      "lattice.noise > 0)")
     energy_balance_tol: float = Field(default=1e-3, gt=0.0,
                                       description="flag runs whose eq. 17 residual exceeds this")
     max_wall_time_s: float | None = Field(default=None, gt=0.0,
@@ -314,9 +315,11 @@ def parse_config(data: Any, reg: Registry | None = None) -> Config:
             sections[name] = model.model_validate(raw or {})
         except ValidationError as exc:
             raise ConfigError(_format(name, exc, model)) from None
-    if sections["run"].ensemble > 1 and sections["lattice"].perturbation == 0.0:
-        raise ConfigError("run.ensemble: members differ only by the kick's seed; "
-                          "set lattice.perturbation > 0")
+    lattice = sections["lattice"]
+    if sections["run"].ensemble > 1 and lattice.perturbation == 0.0 and lattice.noise == 0.0:
+        raise ConfigError("run.ensemble: members differ only by lattice.seed, which sets the "
+                          "initial kick and the noise; with lattice.perturbation and "
+                          "lattice.noise both 0 they are identical: set one > 0")
     return Config(**sections)
 
 

@@ -130,6 +130,20 @@ def test_ensemble_without_a_kick_is_refused(base_config, builtin_registry):
         parse_config(base_config, builtin_registry)
 
 
+def test_ensemble_members_differ_by_their_noise_without_a_kick(base_config, builtin_registry):
+    """lattice.seed also seeds lattice.noise, so noise alone makes the members distinct."""
+    from colloidkit.runner import run
+
+    base_config["flow"] = {"mode": "rate", "shear_rate": 0.3}
+    base_config["lattice"] = {"kind": "fcc2", "phi": 0.3, "perturbation": 0.0, "seed": 4,
+                              "noise": 1e-3}
+    base_config["run"] = {"ensemble": 2, "max_cycles": 6}
+    s = run(parse_config(base_config, builtin_registry), reg=builtin_registry).summary
+    taus = [m["shear_stress"] for m in s["ensemble_members"]]
+    assert taus[0] != taus[1]
+    assert s["uncertainty_components"]["ensemble"]["shear_stress"] > 0.0
+
+
 @pytest.mark.parametrize("flow", [{"mode": "rate", "shear_rate": 0.02},
                                   {"mode": "stress", "shear_stress": 0.05}])
 def test_state_rate_is_G_X_then_the_quadrature_rates_in_their_order(base_config,

@@ -23,6 +23,7 @@ from colloidkit.config import Config, ConfigError
 from colloidkit.integrators.base import all_finite
 from colloidkit.integrators.errors import IntegrationError
 from colloidkit.integrators.interpolate import hermite_interpolate
+from colloidkit.lattice_kernels import cell_volume, shortest_vector_length
 from colloidkit.noise import StrainNoise
 from colloidkit.registry import Registry, registry
 from colloidkit.simulation import NQ, Scene, relaxation_images, shear_viscosity
@@ -46,6 +47,10 @@ JAC_STEP = 1.5e-8
 LLL_GROWTH = 1.02
 #: A failure with spheres closer than this gap (units of a) is reported as driven to contact.
 CONTACT_GAP = 0.05
+#: Relative change of the cell volume that stops a run. Every flow here conserves it (G is
+#: traceless), so a change is integration error: ~1e-5 to 1e-4 over hundreds of cycles at the
+#: default tolerances, orders of magnitude more only when the integration has gone wrong.
+VOLUME_DRIFT_TOL = 1e-2
 
 
 class RunFailed(RuntimeError):
@@ -209,6 +214,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
         return out
 
     stepper = integrator.stepper(rhs, t, y, math.inf, jac=jac)
+    volume0 = cell_volume(x0)
     reduce_above = LLL_GROWTH * float(y[:9] @ y[:9])
     saddles_left = MAX_SADDLE_KICKS
     quiet_until = 0.0
@@ -227,6 +233,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             f, inst = evaluate(y)
             if not all_finite(f):
                 raise IntegrationError(f"non-finite rates at t = {t:.6g}")
+            _check_geometry(y[:9].reshape(3, 3), volume0, config.hydrodynamics.kind)
             rate_scale = max(rate_scale, abs(inst.shear_rate))
             if rate_scale > 0.0:
                 watch.update(t, inst.velocity_gradient, rate_scale)
@@ -308,6 +315,23 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     return RunResult(summary, series.arrays(), y[:9].reshape(3, 3).copy(), steady, boundaries)
 
 
+def _check_geometry(x: np.ndarray, volume0: float, hydrodynamics: str) -> None:
+    """IntegrationError if the cell volume has drifted beyond VOLUME_DRIFT_TOL or two spheres
+    overlap (the hard-sphere model no longer holds; a rate would be reported for a state that
+    cannot exist)."""
+    drift = cell_volume(x) / volume0 - 1.0
+    if not abs(drift) <= VOLUME_DRIFT_TOL:
+        raise IntegrationError(
+            f"the cell volume changed by {drift:.3g} (every flow here conserves it): "
+            "integration error; tighten integrator.rtol and atol")
+    d = shortest_vector_length(x)
+    if d <= 2.0:
+        raise IntegrationError(
+            f"spheres overlap (centre distance {d:.6g} a < 2 a): the constraint drives them "
+            f"together and hydrodynamics '{hydrodynamics}' do not keep them apart (lubrication "
+            "would)")
+
+
 def _summary(config: Config, steady: SteadyState | None, boundaries: list[Boundary],
              flowing: bool, stop_reason: str, inst, t: float, y: np.ndarray,
              period: float, departures: list[float]) -> dict:
@@ -346,7 +370,8 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
     ebe = out.get("energy_balance_error")
     if ebe is not None and ebe > rc.energy_balance_tol:
         flags.append(f"energy balance residual {ebe:.3g} exceeds run.energy_balance_tol "
-                     f"{rc.energy_balance_tol:g}")
+                     f"{rc.energy_balance_tol:g}: eq. 17 holds exactly along the model's flow, "
+                     "so this is integration error; tighten integrator.rtol and atol")
     if stop_reason in ("max_cycles", "max_wall_time"):
         flags.append(f"not steady: stopped at {stop_reason} after {len(boundaries) - 1} cycles")
     seeded = 0 if window_start is None else sum(1 for d in departures if d >= window_start)

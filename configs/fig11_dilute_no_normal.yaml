@@ -1,6 +1,6 @@
 # Fig. 11 ablation: fcc2, phi = 0.33, kappa = 2, normal motions forbidden, hydrodynamics = dilute.
-# full Stokesian dynamics (far field + lubrication), base constraint (eq. 13), controlled rate.
-# Gray & Bonnecaze (1998): stress maximum at rate 0.0033, minimum at 0.0055; Newtonian above.
+# No_normal constraint (the layer spacing is held), controlled rate; the three files differ only there.
+# Gray & Bonnecaze (1998) Fig. 11: the stress anomaly with multibody hydrodynamics only (docs/reproduction.md).
 lattice:
   kind: fcc2
   phi: 0.33

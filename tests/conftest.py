@@ -6,6 +6,7 @@ from __future__ import annotations
 import copy
 import importlib
 
+import numpy as np
 import pytest
 
 from colloidkit.registry import build_registry
@@ -35,3 +36,15 @@ def builtin_registry():
 @pytest.fixture
 def base_config():
     return copy.deepcopy(BASE_CONFIG)
+
+
+def random_unimodular(rng: np.random.Generator, steps: int = 6) -> np.ndarray:
+    """An integer matrix of determinant +-1 (another basis of the same lattice: X @ U)."""
+    u = np.eye(3, dtype=np.int64)
+    for _ in range(steps):
+        i, j = rng.choice(3, size=2, replace=False)
+        elementary = np.eye(3, dtype=np.int64)
+        elementary[i, j] = rng.choice([-2, -1, 1, 2])
+        u = u @ elementary
+    assert abs(round(np.linalg.det(u))) == 1
+    return u

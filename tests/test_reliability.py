@@ -11,6 +11,7 @@ import pytest
 import yaml
 from conftest import BASE_CONFIG
 
+from colloidkit import lattice as lat
 from colloidkit.config import parse_config
 from colloidkit.io import OutputError, prepare_output_dir
 from colloidkit.runner import RunFailed, integrate
@@ -164,3 +165,45 @@ def test_full_disk_is_refused_before_the_run(tmp_path, monkeypatch):
     monkeypatch.setattr(shutil, "disk_usage", lambda p: usage(10**9, 10**9 - 1000, 1000))
     with pytest.raises(OutputError, match="not enough free space"):
         prepare_output_dir(tmp_path / "run", force=False)
+
+
+def _integrate(**sections):
+    data = {**BASE_CONFIG, **sections}
+    return integrate(parse_config(data))
+
+
+def test_spheres_pushed_through_each_other_stop_the_run_with_the_cause():
+    """fcc_cubic at phi = 0.42 with its layer spacing held (no_normal): the sliding layers pass
+    over sites closer than contact, and dilute hydrodynamics have no lubrication to stop them.
+    The run must stop at the first overlapping state, not report averages of a state that
+    cannot exist; the series up to it is kept."""
+    with pytest.raises(RunFailed, match="spheres overlap") as info:
+        _integrate(lattice={"kind": "fcc_cubic", "phi": 0.42},
+                   constraint={"kind": "no_normal"}, flow={"mode": "rate", "shear_rate": 1.0})
+    assert "dilute" in str(info.value) and "t = " in str(info.value)
+    x = info.value.series["X"]
+    assert len(x) > 1 and all(lat.nearest_neighbour_distance(xk) > 2.0 for xk in x[:-1])
+    assert lat.nearest_neighbour_distance(x[-1]) < 2.0
+
+
+def test_cell_volume_drift_from_a_far_too_loose_tolerance_stops_the_run():
+    """Every flow conserves det X; at rtol 1e-3 explicit steps let it drift by > 1% within ~30
+    strain units, and the run must stop naming integration error rather than average a
+    lattice at another phi."""
+    with pytest.raises(RunFailed, match="cell volume changed .*integration error"):
+        _integrate(integrator={"kind": "cash_karp", "rtol": 1e-3, "atol": 1e-6})
+
+
+def test_energy_balance_residual_above_its_tolerance_is_flagged():
+    """The eq. 17 residual is integration error: 3e-4 at rtol 1e-4, flagged against a 1e-4
+    tolerance; at rtol 1e-7 it falls below that and the flag goes."""
+    run = {"energy_balance_tol": 1e-4}
+    loose = _integrate(integrator={"kind": "cash_karp", "rtol": 1e-4, "atol": 1e-7},
+                       run=run).summary
+    tight = _integrate(integrator={"kind": "cash_karp", "rtol": 1e-7, "atol": 1e-10},
+                       run=run).summary
+    assert loose["energy_balance_error"] > 1e-4
+    assert any("energy balance residual" in f and "integration error" in f
+               for f in loose["flags"])
+    assert tight["energy_balance_error"] < 1e-4
+    assert not any("energy balance" in f for f in tight["flags"])

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 import yaml
+from conftest import random_unimodular
 from pydantic import ValidationError
 from scipy.linalg import expm
 
@@ -53,17 +54,6 @@ def first_derivative(fn, h: float) -> float:
 def second_derivative(fn, h: float) -> float:
     """Fourth-order central second difference of fn at 0."""
     return (16 * (fn(h) + fn(-h)) - (fn(2 * h) + fn(-2 * h)) - 30 * fn(0.0)) / (12 * h * h)
-
-
-def random_unimodular(rng: np.random.Generator, steps: int = 6) -> np.ndarray:
-    u = np.eye(3, dtype=np.int64)
-    for _ in range(steps):
-        i, j = rng.choice(3, size=2, replace=False)
-        elementary = np.eye(3, dtype=np.int64)
-        elementary[i, j] = rng.choice([-2, -1, 1, 2])
-        u = u @ elementary
-    assert abs(round(np.linalg.det(u))) == 1
-    return u
 
 
 def conventions_sums(kappa: float, x: np.ndarray, r_cut: float) -> tuple[float, np.ndarray, float]:
@@ -315,3 +305,16 @@ def test_plugin_registers_both_potentials_with_one_pass_energy_and_stress():
         assert v == pot.energy(x)
         np.testing.assert_array_equal(s, pot.stress(x))
         np.testing.assert_allclose(s, s.T)
+
+
+@pytest.mark.parametrize("cls", POTENTIALS)
+def test_degenerate_trial_basis_is_refused_at_once(cls):
+    """A trial stage of a far too long step can hand the sums a collapsed or wildly skewed
+    basis whose enumeration would need ~1e9 points or gigabytes; they must raise
+    FloatingPointError (which steppers answer by retrying shorter) instead of hanging."""
+    pot = cls.from_dict({"kappa": 2.0})
+    collapsed = build("fcc2", 0.33) * 0.01  # volume 1e-6 of the cell's
+    skewed = np.array([[62.7, 0.0, 48.1], [0.0, 0.0, 0.0515], [-66.4, 132.9, 1.6e-7]])
+    for x in (collapsed, skewed):
+        with pytest.raises(FloatingPointError, match="lattice sum"):
+            pot.lattice_sums(x)

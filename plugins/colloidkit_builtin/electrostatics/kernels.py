@@ -56,6 +56,14 @@ SUBHARMONIC = 5.0
 #: The shell whose sum bounds each lattice sum from below: 0 < |y| <= SHELL * l (l the shortest
 #: basis vector), which holds the nearest neighbours of fcc and bcc even when slightly strained.
 SHELL = 1.5
+#: Most candidates the shell enumeration may hold (48 MB), and most lattice points and integer
+#: (n1, n2) columns a lattice sum may visit (~1 s). A flowing lattice (its basis LLL-reduced by
+#: the runner) needs ~1e2 and ~1e3-1e5; a basis beyond them is so skewed or degenerate that no
+#: step of the flow reaches it (a trial stage of a far too long step), or so long-ranged a
+#: potential that no run could afford it. The sums then raise FloatingPointError at once, which
+#: steppers answer by retrying the step shorter.
+MAX_SHELL_CANDIDATES = 2_000_000
+MAX_LATTICE_POINTS = 100_000_000
 #: Default bound on the relative truncation error. The bound is rigorous and loose: at fcc2,
 #: phi = 0.33, kappa = 2 the true error in n<xF> is 5e-12 (4e-14 at 1e-12, whose radius 19.4 a
 #: instead of 17.0 a makes the sum 1.3-1.7x dearer; docs/accuracy.md).
@@ -157,9 +165,13 @@ def _shell_vectors(x: np.ndarray, row_norms: np.ndarray, radius: float) -> np.nd
     """Lattice vectors X n (rows) for n of one half space (n != 0, first nonzero entry
     positive) with |n_i| <= radius |row i of X^-1|: every point with |X n| <= radius is one of
     them or its negative, for any basis."""
-    m = np.empty(3, dtype=np.int64)
+    bounds = np.empty(3)
     for i in range(3):
-        m[i] = int(math.floor(radius * row_norms[i] * (1.0 + 1e-12)))
+        bounds[i] = math.floor(radius * row_norms[i] * (1.0 + 1e-12))
+    if not (2.0 * bounds[0] + 1.0) * (2.0 * bounds[1] + 1.0) * (2.0 * bounds[2] + 1.0) \
+            <= 2.0 * MAX_SHELL_CANDIDATES:
+        raise FloatingPointError("lattice sum: basis too skewed or degenerate to enumerate")
+    m = bounds.astype(np.int64)
     total = ((2 * m[0] + 1) * (2 * m[1] + 1) * (2 * m[2] + 1) - 1) // 2
     out = np.empty((total, 3))
     k = 0
@@ -300,6 +312,10 @@ def _lattice_sum(pair_function, kappa: float, x: np.ndarray, r_cut: float, with_
                  ) -> tuple[float, np.ndarray, float]:
     row_norms, det = _inverse_rows(x)
     rc2 = r_cut * r_cut
+    columns = (r_cut * row_norms[0] + 1.0) * (2.0 * r_cut * row_norms[1] + 1.0)
+    if not columns + SPHERE_VOLUME * r_cut ** 3 / det <= MAX_LATTICE_POINTS:
+        raise FloatingPointError("lattice sum: more than 1e8 lattice points or columns inside "
+                                 "the cutoff (a degenerate basis, or a potential too long-ranged)")
     m1 = int(r_cut * row_norms[0])
     m2 = int(r_cut * row_norms[1])
     x3 = x[:, 2]

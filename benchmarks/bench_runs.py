@@ -1,13 +1,17 @@
 """Wall time of whole runs against issue 5's targets: fcc2 full SD, phi = 0.33, kappa = 2.
 
 Runs ``configs/fcc2_full.yaml`` at shear rates 0.01 (target <= 10 s) and 1e-4 (target <= 60 s)
-to steady state on one core with the bundled settings, and with the previous default stiff
-phase (Radau at 1e-3 x rtol, session 3 before RKC) as the baseline measured in the same
-invocation. At 0.01 the run never turns stiff, so both take the same steps.
+to steady state on one core with the bundled settings, and a baseline measured in the same
+invocation: by default the previous default stiff phase (Radau at 1e-3 x rtol, session 3
+before RKC; at 0.01 the run never turns stiff, so both take the same steps), or the overrides
+given to ``--baseline``.
 
     python benchmarks/bench_runs.py [--rates 0.01 1e-4] [--no-baseline] [--set KEY=VALUE ...]
+        [--baseline KEY=VALUE ...]
 
-``--set`` overrides apply to both the measured runs and the baseline.
+``--set`` overrides apply to both the measured runs and the baseline, ``--baseline`` ones to
+the baseline after them. Session 9: ``--set output.timeseries=false --baseline
+output.timeseries=true`` measures what recording the time series costs.
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ def main() -> None:
     ap.add_argument("--rates", type=float, nargs="+", default=[0.01, 1e-4])
     ap.add_argument("--no-baseline", action="store_true")
     ap.add_argument("--set", dest="overrides", nargs="+", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--baseline", nargs="+", default=BASELINE, metavar="KEY=VALUE")
     args = ap.parse_args()
     timed(1.0, [])  # compile / load the kernel caches outside the timings
     for rate in args.rates:
@@ -48,8 +53,8 @@ def main() -> None:
                 f"{s['shear_stress']:.6g} over {s['cycles']} cycles, {s['rhs_evals']} evals, "
                 f"{s['stop_reason']}")
         if not args.no_baseline:
-            base_wall, b = timed(rate, [*args.overrides, *BASELINE])
-            line += (f"\n    baseline (Radau stiff phase): {base_wall:6.1f} s, tau = "
+            base_wall, b = timed(rate, [*args.overrides, *args.baseline])
+            line += (f"\n    baseline ({' '.join(args.baseline)}): {base_wall:6.1f} s, tau = "
                      f"{b['shear_stress']:.6g} over {b['cycles']} cycles"
                      f"; speed-up {base_wall / wall:.2f}x")
         print(line, flush=True)

@@ -191,7 +191,9 @@ class OutputConfig(_Section):
     """Where and what to write."""
 
     dir: str | None = Field(default=None, description="run directory (default runs/<name>-<hash>)")
-    timeseries: bool = Field(default=True, description="write timeseries.h5")
+    timeseries: bool = Field(default=True,
+                             description="record and write timeseries.h5 (false: only the first "
+                                         "and last state are kept, e.g. for a failed run)")
     every: int = Field(default=1, ge=1, description="store every k-th accepted step")
 
 

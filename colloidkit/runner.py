@@ -175,6 +175,8 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
         return dy, inst
 
     series = _Series()
+    # without output.timeseries only the first and the last (or failing) state are kept
+    every = config.output.every if config.output.timeseries else 0
     try:
         f, inst = evaluate(y)
     except (np.linalg.LinAlgError, FloatingPointError) as exc:
@@ -237,7 +239,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             rate_scale = max(rate_scale, abs(inst.shear_rate))
             if rate_scale > 0.0:
                 watch.update(t, inst.velocity_gradient, rate_scale)
-            if nsteps % config.output.every == 0:
+            if every and nsteps % every == 0:
                 series.add(t, y, inst)
             new_cycle = False
             while y[9] >= next_strain:
@@ -303,7 +305,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
         raise RunFailed(
             f"integration failed at t = {t:.6g} (strain {y[9]:.6g}): {exc}{cause}",
             series.arrays()) from exc
-    if nsteps % config.output.every != 0:
+    if not every or nsteps % every != 0:
         series.add(t, y, inst)
     summary = _summary(config, steady, boundaries, flowing, stop_reason, inst, t, y, period,
                        watch.departure_times)

@@ -164,3 +164,20 @@ def test_state_rate_is_G_X_then_the_quadrature_rates_in_their_order(base_config,
     assert np.array_equal(inst.quadrature_rates(), np.array(list(expected.values())))
     y = np.concatenate([x.ravel(), np.zeros(len(QUADRATURES))])
     assert np.array_equal(scene.rhs(0.0, y), inst.state_rate)
+
+
+def test_unrecorded_time_series_keeps_first_and_last_state_and_the_same_averages(
+        base_config, builtin_registry):
+    from colloidkit.runner import integrate
+
+    results = {}
+    for record in (True, False):
+        base_config["output"] = {"timeseries": record}
+        results[record] = integrate(parse_config(base_config, builtin_registry),
+                                    reg=builtin_registry)
+    full, bare = results[True], results[False]
+    assert len(bare.series["t"]) == 2 and len(full.series["t"]) > 100
+    for k in ("t", "X", "S"):
+        np.testing.assert_array_equal(bare.series[k][[0, -1]], full.series[k][[0, -1]])
+    keys = ("shear_stress", "N1", "N2", "energy_balance_error", "rhs_evals", "cycles")
+    assert {k: bare.summary[k] for k in keys} == {k: full.summary[k] for k in keys}

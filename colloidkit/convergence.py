@@ -60,6 +60,8 @@ AVERAGING_KNOBS: dict[str, list[Any]] = {
     "run.cycles": [1, 2, 3, 5],
 }
 COMPARED = ("shear_stress", "viscosity", "N1", "N2")
+#: Where the log-scale plot draws an error of exactly 0 (a run identical to its reference).
+ZERO_ERROR_DRAWN_AT = 1e-16
 TARGETS = (1e-2, 1e-3, 1e-4)
 
 
@@ -134,6 +136,14 @@ def _table(out: Path, rows: list[dict]) -> Path:
     return out / "convergence.csv"
 
 
+def response_error(row: dict) -> float | None:
+    """The larger relative error of the time-averaged shear stress and viscosity: under
+    controlled rate the two are equal, under controlled stress the stress is exact and the
+    viscosity carries the error of the response (None if either is missing)."""
+    tau, eta = row["error_shear_stress"], row["error_viscosity"]
+    return None if tau is None or eta is None else max(tau, eta)
+
+
 def _pareto(out: Path, rows: list[dict]) -> Path:
     """For each target: the cheapest discretisation setting (fixed-window rows) and the cheapest
     averaging setting (long-window rows) whose stress and viscosity errors are below it. The
@@ -143,8 +153,7 @@ def _pareto(out: Path, rows: list[dict]) -> Path:
         picks = {}
         for group in ("fixed_window", "long_window"):
             ok = [r for r in rows[2:] if r["reference"] == group
-                  and r["error_shear_stress"] is not None and r["error_viscosity"] is not None
-                  and max(r["error_shear_stress"], r["error_viscosity"]) <= target]
+                  and response_error(r) is not None and response_error(r) <= target]
             best = min(ok, key=lambda r: r["wall_time_s"], default=None)
             picks["discretisation" if group == "fixed_window" else "averaging"] = (
                 None if best is None else {k: best[k] for k in (
@@ -163,8 +172,8 @@ def _plot(out: Path, rows: list[dict], config_path: str | Path, window: int) -> 
     ax = fig.add_subplot()
     knobs = dict.fromkeys(r["knob"] for r in rows[2:])
     for knob in knobs:
-        pts = [(r["wall_time_s"], max(r["error_shear_stress"] or 0, 1e-16))
-               for r in rows if r["knob"] == knob and r["error_shear_stress"] is not None]
+        pts = [(r["wall_time_s"], max(response_error(r), ZERO_ERROR_DRAWN_AT))
+               for r in rows if r["knob"] == knob and response_error(r) is not None]
         if pts:
             pts.sort()
             ax.loglog(*zip(*pts, strict=True), marker="o", label=knob)
@@ -172,11 +181,12 @@ def _plot(out: Path, rows: list[dict], config_path: str | Path, window: int) -> 
     for target in TARGETS:
         ax.axhline(target, color="0.85", lw=0.8)
     ax.set_xlabel("wall time [s]")
-    ax.set_ylabel("relative error of time-averaged shear stress")
+    ax.set_ylabel("relative error of time-averaged τ and η (the larger)")
     ax.set_title(f"work-precision: {Path(config_path).name}")
     ax.legend(fontsize=7)
     fig.text(0.01, 0.01, f"reference: {json.dumps(REFERENCE)}, window {window} cycles "
-             f"(long: {LONG_WINDOW * window}); {len(rows)} runs", fontsize=6)
+             f"(long: {LONG_WINDOW * window}); {len(rows)} runs; an error of 0 is drawn at "
+             f"{ZERO_ERROR_DRAWN_AT:g}", fontsize=6)
     path = out / "work_precision.png"
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110, format="png")

@@ -7,7 +7,7 @@ import json
 
 import yaml
 
-from colloidkit.convergence import LONG_WINDOW, NEVER_STEADY, settings, study
+from colloidkit.convergence import LONG_WINDOW, NEVER_STEADY, response_error, settings, study
 
 SCENE = {
     "lattice": {"kind": "fcc2", "phi": 0.33, "perturbation": 1e-3, "seed": 1},
@@ -58,3 +58,22 @@ def test_study_writes_table_pareto_and_plot_with_errors_falling(tmp_path):
     assert set(pareto) == {"0.01", "0.001", "0.0001"}
     assert set(pareto["0.01"]) == {"discretisation", "averaging"}
     assert paths["plot"].stat().st_size > 1000
+
+
+def test_controlled_stress_study_measures_the_viscosity_not_the_imposed_stress(tmp_path):
+    """Under controlled stress the averaged stress is the imposed one for every setting; the
+    study's measure (plot and Pareto) must be the response, the viscosity, whose error falls
+    with the tolerance."""
+    scene = {**SCENE, "flow": {"mode": "stress", "shear_stress": 1.0}}
+    cfg = tmp_path / "scene.yaml"
+    cfg.write_text(yaml.safe_dump(scene))
+    paths = study(cfg, tmp_path / "out", workers=1, window=4)
+    rows = [{k: (float(v) if k.startswith("error_") and v else v) for k, v in r.items()}
+            for r in csv.DictReader(paths["table"].open())]
+    rtol = {float(r["value"]): r for r in rows if r["knob"] == "integrator.rtol"}
+    assert all(r["error_shear_stress"] == 0.0 for r in rtol.values())
+    measured = {v: response_error(r) for v, r in rtol.items()}
+    assert measured[1e-4] > 0.0 and measured[1e-9] < 1e-3 * measured[1e-4]
+    picks = json.loads(paths["pareto"].read_text())
+    strict = picks["0.0001"]["discretisation"]
+    assert strict is None or strict["error_viscosity"] <= 1e-4

@@ -47,10 +47,12 @@ JAC_STEP = 1.5e-8
 LLL_GROWTH = 1.02
 #: A failure with spheres closer than this gap (units of a) is reported as driven to contact.
 CONTACT_GAP = 0.05
-#: Relative change of the cell volume that stops a run. Every flow here conserves it (G is
-#: traceless), so a change is integration error: ~1e-5 to 1e-4 over hundreds of cycles at the
-#: default tolerances, orders of magnitude more only when the integration has gone wrong.
+#: Relative change of the cell volume that stops a run, and the one that flags it. Every flow
+#: here conserves the volume (G is traceless), so a change is integration error: ~1e-5 to 1e-4
+#: over hundreds of cycles at the default tolerances, 3e-3 at rtol 1e-4, and orders of
+#: magnitude more only when the integration has gone wrong.
 VOLUME_DRIFT_TOL = 1e-2
+VOLUME_DRIFT_FLAG = 1e-3
 
 
 class RunFailed(RuntimeError):
@@ -216,7 +218,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
         return out
 
     stepper = integrator.stepper(rhs, t, y, math.inf, jac=jac)
-    volume0 = cell_volume(x0)
+    volume0, volume_drift = cell_volume(x0), 0.0
     reduce_above = LLL_GROWTH * float(y[:9] @ y[:9])
     saddles_left = MAX_SADDLE_KICKS
     quiet_until = 0.0
@@ -235,7 +237,8 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             f, inst = evaluate(y)
             if not all_finite(f):
                 raise IntegrationError(f"non-finite rates at t = {t:.6g}")
-            _check_geometry(y[:9].reshape(3, 3), volume0, config.hydrodynamics.kind)
+            volume_drift = max(volume_drift, _check_geometry(y[:9].reshape(3, 3), volume0,
+                                                             config.hydrodynamics.kind))
             rate_scale = max(rate_scale, abs(inst.shear_rate))
             if rate_scale > 0.0:
                 watch.update(t, inst.velocity_gradient, rate_scale)
@@ -314,13 +317,19 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
                                                  for a, b in saddle_kicks])
     summary["period_exact"] = period_exact
     summary["noise_kicks"] = 0 if noise is None else noise.kicks
+    summary["volume_drift"] = volume_drift
+    if volume_drift > VOLUME_DRIFT_FLAG:
+        summary["flags"].append(
+            f"the cell volume changed by up to {volume_drift:.2g} during the run (every flow "
+            "here conserves it): the averages belong to a phi off by as much; tighten "
+            "integrator.rtol and atol")
     return RunResult(summary, series.arrays(), y[:9].reshape(3, 3).copy(), steady, boundaries)
 
 
-def _check_geometry(x: np.ndarray, volume0: float, hydrodynamics: str) -> None:
-    """IntegrationError if the cell volume has drifted beyond VOLUME_DRIFT_TOL or two spheres
-    overlap (the hard-sphere model no longer holds; a rate would be reported for a state that
-    cannot exist)."""
+def _check_geometry(x: np.ndarray, volume0: float, hydrodynamics: str) -> float:
+    """|relative change of the cell volume|; IntegrationError if it exceeds VOLUME_DRIFT_TOL or
+    two spheres overlap (the hard-sphere model no longer holds; a rate would be reported for a
+    state that cannot exist)."""
     drift = cell_volume(x) / volume0 - 1.0
     if not abs(drift) <= VOLUME_DRIFT_TOL:
         raise IntegrationError(
@@ -332,6 +341,7 @@ def _check_geometry(x: np.ndarray, volume0: float, hydrodynamics: str) -> None:
             f"spheres overlap (centre distance {d:.6g} a < 2 a): the constraint drives them "
             f"together and hydrodynamics '{hydrodynamics}' do not keep them apart (lubrication "
             "would)")
+    return abs(drift)
 
 
 def _summary(config: Config, steady: SteadyState | None, boundaries: list[Boundary],

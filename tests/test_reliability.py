@@ -207,3 +207,14 @@ def test_energy_balance_residual_above_its_tolerance_is_flagged():
                for f in loose["flags"])
     assert tight["energy_balance_error"] < 1e-4
     assert not any("energy balance" in f for f in tight["flags"])
+
+
+def test_cell_volume_drift_is_reported_and_flagged_above_1e_3():
+    """rtol 1e-4 lets det X drift by ~3e-3 in this scene: reported and flagged, not stopped;
+    the default tolerances keep it orders of magnitude lower and unflagged."""
+    loose = _integrate(integrator={"kind": "cash_karp", "rtol": 1e-4, "atol": 1e-7}).summary
+    tight = _integrate().summary
+    assert 1e-3 < loose["volume_drift"] < 1e-2
+    assert any("cell volume changed by up to" in f for f in loose["flags"])
+    assert tight["volume_drift"] < 1e-2 * loose["volume_drift"]
+    assert not any("cell volume" in f for f in tight["flags"])

@@ -335,12 +335,10 @@ def _check_geometry(x: np.ndarray, volume0: float, hydrodynamics: str) -> float:
         raise IntegrationError(
             f"the cell volume changed by {drift:.3g} (every flow here conserves it): "
             "integration error; tighten integrator.rtol and atol")
-    d = shortest_vector_length(x)
-    if d <= 2.0:
+    if shortest_vector_length(x) <= 2.0:  # the caller's message adds the gap
         raise IntegrationError(
-            f"spheres overlap (centre distance {d:.6g} a < 2 a): the constraint drives them "
-            f"together and hydrodynamics '{hydrodynamics}' do not keep them apart (lubrication "
-            "would)")
+            f"spheres overlap: the constraint drives them together and hydrodynamics "
+            f"'{hydrodynamics}' do not keep them apart (lubrication would)")
     return abs(drift)
 
 

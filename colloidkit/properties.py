@@ -20,10 +20,11 @@ RESISTANCE_BASIS_DOC = (
 
 def static_properties(config: Config, reg: Registry | None = None) -> dict:
     """phi, G0, V, n<xF>, R_TE (5x5) and the high-frequency viscosity of the initial lattice."""
-    from colloidkit.runner import build_components
+    from colloidkit.runner import averaging_cycle, build_components
 
     potential, hydro, _, _ = build_components(config, reg)
     x = config.lattice.initial_basis(perturbed=False)
+    cycle = averaging_cycle(config, lat.lll_reduce(x)[0])
     r5 = hydro.resistance(x)
     hess_eigs = np.linalg.eigvalsh(relaxed_hessian(potential, x))
     return {
@@ -37,6 +38,8 @@ def static_properties(config: Config, reg: Registry | None = None) -> dict:
         "resistance_basis": RESISTANCE_BASIS_DOC,
         "viscosity_high_frequency": shear_viscosity(r5),
         "strain_period": lat.strain_period(x),
+        "averaging_cycle": None if cycle is None else cycle[0],
+        "averaging_cycle_exact": None if cycle is None else cycle[1],
         "nearest_neighbour_distance": lat.nearest_neighbour_distance(x),
         "relaxed_hessian_generators": list(HESSIAN_GENERATORS),
         "relaxed_hessian_min_eigenvalue": float(hess_eigs[0]),

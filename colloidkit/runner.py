@@ -153,8 +153,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     scene, integrator = build_scene(config, reg)
     x0 = config.lattice.initial_basis() if lattice0 is None else np.array(lattice0, float)
     x0 = lat.lll_reduce(x0)[0]
-    window = (config.run.period, True) if config.run.period else lat.averaging_period(x0)
-    period, period_exact = window or (None, False)
+    period, period_exact = averaging_cycle(config, x0) or (None, False)
     if period is None:
         raise ConfigError("run.period: this lattice has no layers normal to e2; set run.period")
     rc = config.run
@@ -324,6 +323,15 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             "here conserves it): the averages belong to a phi off by as much; tighten "
             "integrator.rtol and atol")
     return RunResult(summary, series.arrays(), y[:9].reshape(3, 3).copy(), steady, boundaries)
+
+
+def averaging_cycle(config: Config, reduced: np.ndarray) -> tuple[float, bool] | None:
+    """(strain length of one averaging cycle, whether it is an exact lattice period) for an
+    LLL-reduced basis: ``run.period`` if set, else ``lattice.averaging_period``; None without
+    layers normal to e2."""
+    if config.run.period:
+        return config.run.period, True
+    return lat.averaging_period(reduced)
 
 
 def _check_geometry(x: np.ndarray, volume0: float, hydrodynamics: str) -> float:

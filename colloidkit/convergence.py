@@ -153,7 +153,7 @@ def _pareto(out: Path, rows: list[dict]) -> Path:
         picks = {}
         for group in ("fixed_window", "long_window"):
             ok = [r for r in rows[2:] if r["reference"] == group
-                  and response_error(r) is not None and response_error(r) <= target]
+                  and (err := response_error(r)) is not None and err <= target]
             best = min(ok, key=lambda r: r["wall_time_s"], default=None)
             picks["discretisation" if group == "fixed_window" else "averaging"] = (
                 None if best is None else {k: best[k] for k in (
@@ -172,8 +172,8 @@ def _plot(out: Path, rows: list[dict], config_path: str | Path, window: int) -> 
     ax = fig.add_subplot()
     knobs = dict.fromkeys(r["knob"] for r in rows[2:])
     for knob in knobs:
-        pts = [(r["wall_time_s"], max(response_error(r), ZERO_ERROR_DRAWN_AT))
-               for r in rows if r["knob"] == knob and response_error(r) is not None]
+        pts = [(r["wall_time_s"], max(err, ZERO_ERROR_DRAWN_AT))
+               for r in rows if r["knob"] == knob and (err := response_error(r)) is not None]
         if pts:
             pts.sort()
             ax.loglog(*zip(*pts, strict=True), marker="o", label=knob)

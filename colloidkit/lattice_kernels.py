@@ -1,6 +1,9 @@
 """Compiled lattice geometry for the time loop: checks cheap enough to run after every step.
 
 X is a 3x3 array whose columns are the basis vectors (units a, contact at centre distance 2).
+``lattice.nearest_neighbour_distance`` computes the same distance in numpy (~200 us): config
+validation and other one-off callers use it, so that parsing a config does not import numba
+(~0.5 s of start-up for ``colloidkit validate``).
 """
 
 from __future__ import annotations

@@ -310,18 +310,12 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     if not every or nsteps % every != 0:
         series.add(t, y, inst)
     summary = _summary(config, steady, boundaries, flowing, stop_reason, inst, t, y, period,
-                       watch.departure_times)
+                       watch.departure_times, volume_drift)
     summary.update(wall_time_s=time.perf_counter() - wall0, rhs_evals=scene.evaluations,
                    steps=nsteps, saddle_escapes=[{"t": a, "growth_rate": b}
                                                  for a, b in saddle_kicks])
     summary["period_exact"] = period_exact
     summary["noise_kicks"] = 0 if noise is None else noise.kicks
-    summary["volume_drift"] = volume_drift
-    if volume_drift > VOLUME_DRIFT_FLAG:
-        summary["flags"].append(
-            f"the cell volume changed by up to {volume_drift:.2g} during the run (every flow "
-            "here conserves it): the averages belong to a phi off by as much; tighten "
-            "integrator.rtol and atol")
     return RunResult(summary, series.arrays(), y[:9].reshape(3, 3).copy(), steady, boundaries)
 
 
@@ -352,7 +346,7 @@ def _check_geometry(x: np.ndarray, volume0: float, hydrodynamics: str) -> float:
 
 def _summary(config: Config, steady: SteadyState | None, boundaries: list[Boundary],
              flowing: bool, stop_reason: str, inst, t: float, y: np.ndarray,
-             period: float, departures: list[float]) -> dict:
+             period: float, departures: list[float], volume_drift: float) -> dict:
     rc = config.run
     out: dict = {}
     window_start = None  # start time of the averaged cycles
@@ -400,11 +394,17 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
             "the cycle spread; run.error_estimate: true (or another integrator) measures how "
             "much, and lattice.noise seeds them at a stated level instead (docs/accuracy.md, "
             "'Slips seeded by round-off')")
+    if volume_drift > VOLUME_DRIFT_FLAG:
+        flags.append(
+            f"the cell volume changed by up to {volume_drift:.2g} during the run (every flow "
+            "here conserves it): the averages belong to a phi off by as much; tighten "
+            "integrator.rtol and atol")
     out.update(
         steady=steady is not None or not flowing,
         flowing=flowing,
         stop_reason=stop_reason,
         roundoff_seeded_departures=seeded,
+        volume_drift=volume_drift,
         flags=flags,
         strain_period=period,
         final_time=t,

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from colloidkit import lattice as lat
+from colloidkit.claims import EWALD_SPLITTING, EWALD_SPLITTING_TRICLINIC
 from colloidkit.tensors import BASIS
 from colloidkit_builtin.hydrodynamics import ewald as ew
 
@@ -88,13 +89,14 @@ def test_splitting_independence_single_particle():
     cell = fcc1_cell(0.33)
     ms = [ew.grand_mobility(cell, ORIGIN, tol=1e-13, xi=xi) for xi in (0.45, 0.6, 0.8, 1.1, 1.5)]
     spread = max(rel(m, ms[0]) for m in ms)
-    assert spread < 1e-10
+    assert spread <= EWALD_SPLITTING.bound  # README: 3e-13 (measured 3.1e-13)
 
 
 def test_splitting_independence_triclinic_three_particles():
     cell, pos = triclinic_case()
     ms = [ew.grand_mobility(cell, pos, tol=1e-13, xi=xi) for xi in (0.15, 0.22, 0.3, 0.45)]
-    assert max(rel(m, ms[0], 3) for m in ms) < 1e-10
+    # docs/ewald.md: 1.7e-15 (measured 1.70e-15)
+    assert max(rel(m, ms[0], 3) for m in ms) <= EWALD_SPLITTING_TRICLINIC.bound
 
 
 @pytest.mark.parametrize("tol", [1e-6, 1e-8, 1e-10])

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from colloidkit import lattice as lat
+from colloidkit.claims import PRIMITIVE_CONVENTIONAL
 from colloidkit.simulation import shear_viscosity
 from colloidkit.tensors import rotate_mat5, rotation_about_e2
 from colloidkit_builtin.hydrodynamics.ewald import pair_mobility
@@ -62,7 +63,8 @@ def test_primitive_and_conventional_cells_give_the_same_resistance(kind, primiti
     cell, pos = _conventional(kind, phi)
     conv = resistance_te(cell, pos, ewald_tol=1e-12)
     prim = resistance_te(lat.build(primitive, phi), ewald_tol=1e-12)
-    assert np.max(np.abs(conv - prim)) < 1e-9 * np.max(np.abs(prim))
+    # README: <= 1.4e-13 (measured 1.41e-13 fcc, 7.4e-14 bcc)
+    assert np.max(np.abs(conv - prim)) <= PRIMITIVE_CONVENTIONAL.bound * np.max(np.abs(prim))
 
 
 def test_fcc1_and_fcc2_resistances_are_rotations_of_each_other():
@@ -70,7 +72,8 @@ def test_fcc1_and_fcc2_resistances_are_rotations_of_each_other():
     r1, r2 = model.resistance(lat.build("fcc1", 0.33)), model.resistance(lat.build("fcc2", 0.33))
     errs = [np.max(np.abs(rotate_mat5(r1, rotation_about_e2(np.deg2rad(a))) - r2))
             for a in (30.0, -30.0)]
-    assert min(errs) < 1e-9 * np.max(np.abs(r1))
+    # held to the primitive/conventional claim of README (measured 1.3e-15)
+    assert min(errs) <= PRIMITIVE_CONVENTIONAL.bound * np.max(np.abs(r1))
 
 
 @pytest.mark.parametrize("model", [Stokesian, FarField])

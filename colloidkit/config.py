@@ -12,6 +12,9 @@ import difflib
 import hashlib
 import json
 import math
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
@@ -245,6 +248,8 @@ ALL_SECTIONS = ("lattice", "potential", "hydrodynamics", "constraint", "flow", "
 
 
 def _suggest(word: str, options: list[str]) -> str:
+    if not options:
+        return "; this model takes no parameters"
     close = difflib.get_close_matches(word, options, n=1)
     return f"; did you mean {close[0]!r}?" if close else f"; valid keys: {', '.join(options)}"
 
@@ -279,6 +284,11 @@ def _plugin_section(section: str, data: Any, reg: Registry) -> PluginSection:
     except ValidationError as exc:
         raise ConfigError(_format(section, exc, cls.Params)) from None
     return PluginSection(kind=str(kind), params=params)
+
+
+def resolve_section(section: str, data: Any, reg: Registry | None = None) -> dict[str, Any]:
+    """A plugin section validated and dumped: its kind and every parameter, defaults filled."""
+    return _plugin_section(section, data, reg or registry()).dump()
 
 
 def _check_finite(data: Any, path: str) -> None:
@@ -340,29 +350,119 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     return path, parsed
 
 
-def apply_settings(data: dict[str, Any], settings: dict[str, Any]) -> dict[str, Any]:
+@dataclass(frozen=True)
+class DroppedKeys:
+    """Parameters removed from a plugin section because its newly set kind does not take them."""
+
+    switch: str  # the dotted switch key: hydrodynamics.kind, flow.mode, ...
+    kind: str
+    keys: tuple[str, ...]
+
+    def notice(self) -> str:
+        """The one-line message shown on stderr."""
+        return (f"note: {self.switch}={self.kind} does not take "
+                f"{', '.join(self.keys)}; dropped from the config")
+
+
+def stderr_notice(dropped: DroppedKeys) -> None:
+    """Print a DroppedKeys notice on stderr (the default of ``apply_settings``)."""
+    print(dropped.notice(), file=sys.stderr)
+
+
+#: The switch key of each section whose parameters depend on it: the plugin sections' kind and
+#: the flow mode (each mode takes its own control).
+SWITCH_KEYS = {**{section: "kind" for section in PLUGIN_SECTIONS}, "flow": "mode"}
+FLOW_CONTROLS = {"rate": "shear_rate", "stress": "shear_stress"}
+
+
+def accepted_keys(section: str, choice: Any, reg: Registry | None = None) -> set[str] | None:
+    """Keys a section takes when its switch key (SWITCH_KEYS) is ``choice``; None if unknown."""
+    if section == "flow":
+        control = FLOW_CONTROLS.get(str(choice))
+        return None if control is None else {"mode", control}
+    try:
+        return set((reg or registry()).get(PLUGIN_SECTIONS[section], str(choice)).Params
+                   .model_fields) | {"kind"}
+    except PluginError:
+        return None
+
+
+def switch_kind(section: str, data: dict[str, Any], kind: Any, keep: set[str] = frozenset(),
+                reg: Registry | None = None) -> tuple[dict[str, Any], DroppedKeys | None]:
+    """Section ``data`` with its switch key (``kind``, or ``mode`` for flow) set to ``kind``,
+    keeping only the parameters that choice accepts.
+
+    Keys in ``keep`` (set explicitly next to the kind) are never dropped, so a key the new kind
+    rejects there is still an error. An unknown kind drops nothing: validation reports it.
+    """
+    switch = SWITCH_KEYS[section]
+    out = {**data, switch: kind}
+    accepted = accepted_keys(section, kind, reg)
+    if accepted is None:
+        return out, None
+    dropped = tuple(k for k in out if k not in accepted and k not in keep)
+    for k in dropped:
+        del out[k]
+    return out, DroppedKeys(f"{section}.{switch}", str(kind), dropped) if dropped else None
+
+
+def _set_path(out: dict[str, Any], dotted: str, value: Any) -> list[str]:
+    """Set ``out[a][b]... = value`` for ``dotted`` = 'a.b...' in place; return the path."""
+    path = [p for p in dotted.split(".") if p]
+    if not path:
+        raise ConfigError(f"{dotted!r}: empty key")
+    node = out
+    for p in path[:-1]:
+        nxt = node.setdefault(p, {})
+        if not isinstance(nxt, dict):
+            raise ConfigError(f"{dotted}: {p} is not a section")
+        node = nxt
+    node[path[-1]] = value
+    return path
+
+
+def apply_settings(data: dict[str, Any], settings: dict[str, Any], reg: Registry | None = None,
+                   notify: Callable[[DroppedKeys], None] | None = stderr_notice
+                   ) -> dict[str, Any]:
     """Return a copy of ``data`` with each dotted key (``lattice.phi``) set to its value, in
-    order. Values are used as given (already parsed)."""
+    order. Values are used as given (already parsed).
+
+    Setting a plugin section's kind (``hydrodynamics.kind``) switches the model: parameters of
+    the old kind that the new one does not accept are dropped (``switch_kind``) and ``notify``
+    is called with what was dropped; parameters set in the same ``settings`` are kept. Setting
+    ``flow.mode`` likewise drops the other mode's control (``shear_rate`` or ``shear_stress``).
+    """
+    return _apply(data, list(settings.items()), reg, notify)
+
+
+def _apply(data: dict[str, Any], pairs: list[tuple[str, Any]], reg: Registry | None,
+           notify: Callable[[DroppedKeys], None] | None) -> dict[str, Any]:
+    """``apply_settings`` on (dotted key, value) pairs, set in order."""
     out = json.loads(json.dumps(data))
-    for dotted, value in settings.items():
-        path = [p for p in dotted.split(".") if p]
-        node = out
-        for p in path[:-1]:
-            nxt = node.setdefault(p, {})
-            if not isinstance(nxt, dict):
-                raise ConfigError(f"{dotted}: {p} is not a section")
-            node = nxt
-        node[path[-1]] = value
+    paths = [_set_path(out, dotted, value) for dotted, value in pairs]
+    for path in paths:
+        if len(path) != 2 or SWITCH_KEYS.get(path[0]) != path[1]:
+            continue
+        section = out[path[0]]
+        if not isinstance(section, dict):
+            continue
+        keep = {p[1] for p in paths if len(p) == 2 and p[0] == path[0]}
+        out[path[0]], dropped = switch_kind(path[0], section, section[path[1]], keep, reg)
+        if dropped is not None and notify is not None:
+            notify(dropped)
     return out
 
 
-def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
-    """Return a copy of ``data`` with each ``KEY=VALUE`` override (VALUE as YAML) applied."""
-    out = json.loads(json.dumps(data))
+def apply_overrides(data: dict[str, Any], overrides: list[str], reg: Registry | None = None,
+                    notify: Callable[[DroppedKeys], None] | None = stderr_notice
+                    ) -> dict[str, Any]:
+    """Return a copy of ``data`` with each ``KEY=VALUE`` override (VALUE as YAML) applied, as
+    one ``apply_settings`` call (a kind switch keeps the keys set beside it)."""
+    pairs = []
     for item in overrides:
         path, value = parse_override(item)
-        out = apply_settings(out, {".".join(path): value})
-    return out
+        pairs.append((".".join(path), value))
+    return _apply(data, pairs, reg, notify)
 
 
 def read_yaml(path: str | Path) -> dict[str, Any]:
@@ -384,7 +484,7 @@ def read_yaml(path: str | Path) -> dict[str, Any]:
 def load_config(path: str | Path, overrides: list[str] | None = None,
                 reg: Registry | None = None) -> Config:
     """Read, override and validate a config file."""
-    return parse_config(apply_overrides(read_yaml(path), overrides or []), reg)
+    return parse_config(apply_overrides(read_yaml(path), overrides or [], reg), reg)
 
 
 def json_schema(reg: Registry | None = None) -> dict[str, Any]:

@@ -1,13 +1,23 @@
 """Config parsing: every invalid input is a ConfigError naming its field; overrides; hashing."""
 
 import math
+import re
+from pathlib import Path
 
 import pytest
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from colloidkit.config import ConfigError, apply_overrides, json_schema, parse_config, read_yaml
+from colloidkit.config import (
+    ConfigError,
+    apply_overrides,
+    apply_settings,
+    json_schema,
+    load_config,
+    parse_config,
+    read_yaml,
+)
 
 
 def test_valid_config_resolves_with_defaults(base_config, builtin_registry):
@@ -110,3 +120,68 @@ def test_yaml_roundtrip_of_resolved_config(base_config, builtin_registry):
     cfg = parse_config(base_config, builtin_registry)
     again = parse_config(yaml.safe_load(yaml.safe_dump(cfg.resolved())), builtin_registry)
     assert again.hash() == cfg.hash()
+
+
+# ------------------------------------------------------------------ switching a model kind ---
+
+FULL = Path(__file__).resolve().parents[1] / "configs" / "fcc2_full.yaml"
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def _readme_switches() -> list[tuple[str, str]]:
+    """(dotted key, value) of every ablation switch the README's 'Ablations' paragraph names."""
+    text = " ".join(README.read_text().split())
+    paragraph = text[text.index("Ablations are one word"):].split(". ")[0]
+    found = re.findall(r"`([a-z_]+\.[a-z_]+)` \(([^)]*)\)", paragraph)
+    return [(key, value) for key, values in found for value in re.findall(r"`(\w+)`", values)]
+
+
+def test_readme_names_the_ablation_switches():
+    keys = {k for k, _ in _readme_switches()}
+    assert {"hydrodynamics.kind", "constraint.kind", "flow.mode", "integrator.kind"} <= keys
+    assert ("hydrodynamics.kind", "dilute") in _readme_switches()
+
+
+@pytest.mark.parametrize("key, value", _readme_switches())
+def test_every_readme_ablation_switch_validates_on_the_main_config(key, value, builtin_registry):
+    overrides = [f"{key}={value}"]
+    if (key, value) == ("flow.mode", "stress"):  # a stress-controlled run needs its stress
+        overrides.append("flow.shear_stress=0.02")
+    cfg = load_config(FULL, overrides, builtin_registry)
+    section, field = key.split(".")
+    assert getattr(getattr(cfg, section), field) == value
+
+
+def test_switching_kind_drops_the_parameters_the_new_kind_rejects(capsys, builtin_registry):
+    data = apply_overrides(read_yaml(FULL), ["hydrodynamics.kind=dilute"], builtin_registry)
+    assert data["hydrodynamics"] == {"kind": "dilute"}
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["note: hydrodynamics.kind=dilute does not take ewald_tol, lubrication_cutoff;"
+                   " dropped from the config"]
+    data = apply_overrides(read_yaml(FULL), ["hydrodynamics.kind=far_field"], builtin_registry)
+    assert data["hydrodynamics"] == {"kind": "far_field", "ewald_tol": 1e-8}  # accepted: kept
+    assert "lubrication_cutoff" in capsys.readouterr().err
+
+
+def test_a_key_set_beside_the_kind_is_kept_and_still_an_error(builtin_registry):
+    with pytest.raises(ConfigError, match="hydrodynamics.ewald_tol: unknown key; this model "
+                                          "takes no parameters"):
+        load_config(FULL, ["hydrodynamics.kind=dilute", "hydrodynamics.ewald_tol=1e-6"],
+                    builtin_registry)
+
+
+def test_switching_to_an_unknown_kind_drops_nothing_and_lists_the_installed(builtin_registry):
+    notes = []
+    data = apply_settings(read_yaml(FULL), {"hydrodynamics.kind": "stokesain"}, builtin_registry,
+                          notes.append)
+    assert notes == [] and data["hydrodynamics"]["lubrication_cutoff"] == 4.0
+    with pytest.raises(ConfigError, match="installed: dilute, far_field, stokesian"):
+        parse_config(data, builtin_registry)
+
+
+def test_switching_flow_mode_drops_the_other_control(builtin_registry):
+    notes = []
+    data = apply_settings(read_yaml(FULL), {"flow.mode": "stress", "flow.shear_stress": 0.02},
+                          builtin_registry, notes.append)
+    assert data["flow"] == {"mode": "stress", "shear_stress": 0.02}
+    assert [n.keys for n in notes] == [("shear_rate",)]

@@ -28,6 +28,7 @@ import io
 import itertools
 import json
 import os
+import sys
 from collections.abc import Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
@@ -37,7 +38,14 @@ from typing import Any
 
 import numpy as np
 
-from colloidkit.config import ConfigError, apply_settings, parse_config, read_yaml
+from colloidkit.config import (
+    PLUGIN_SECTIONS,
+    ConfigError,
+    apply_settings,
+    parse_config,
+    read_yaml,
+    resolve_section,
+)
 
 SWEEP_KEYS = {"base", "set", "axes", "combine", "continuation", "continuation_axis", "out"}
 
@@ -54,6 +62,11 @@ class RunSpec:
     config: dict[str, Any]
     key: str
     start_from: str | None = None  # key of the run whose final lattice starts this one
+    labels: dict[str, Any] | None = None  # table columns of the swept values (axis_labels)
+
+    def columns(self) -> dict[str, Any]:
+        """The swept values as results.csv columns."""
+        return self.values if self.labels is None else self.labels
 
 
 def axis_values(spec: Any, name: str) -> list[Any]:
@@ -74,6 +87,25 @@ def axis_values(spec: Any, name: str) -> list[Any]:
             return [float(v) for v in np.geomspace(lo, hi, num)]
         return [float(v) for v in np.linspace(lo, hi, num)]
     raise ConfigError(f"axes.{name}: expected a list or {{log|linear: [a, b], num: n}}")
+
+
+def axis_labels(name: str, values: list[Any]) -> list[dict[str, Any]]:
+    """results.csv columns of each value of an axis: ``{name: value}``, or, for an axis that
+    sweeps a whole section (mappings), one ``name.key`` column per key that differs between the
+    values, led by ``name.kind`` for a plugin section (so ``hydrodynamics: [{kind: dilute},
+    ...]`` is labelled ``hydrodynamics.kind`` like the axis ``hydrodynamics.kind``)."""
+    if not all(isinstance(v, dict) for v in values):
+        return [{name: v} for v in values]
+    if name in PLUGIN_SECTIONS:  # defaults filled, so {} and {kind: dilute} are the same
+        values = [resolve_section(name, v) for v in values]
+    keys = list(dict.fromkeys(k for v in values for k in v))
+    # a key varies when the values that have it differ (a kind without it is left blank)
+    varying = [k for k in keys
+               if len({json.dumps(v[k], sort_keys=True) for v in values if k in v}) > 1]
+    if name in PLUGIN_SECTIONS:
+        varying = ["kind", *(k for k in varying if k != "kind")]
+    shown = varying or keys
+    return [{f"{name}.{k}": v.get(k) for k in shown} for v in values]
 
 
 def _key(config_hash: str, start_from: str | None) -> str:
@@ -104,15 +136,9 @@ def plan(sweep_path: str | Path) -> tuple[list[list[RunSpec]], Path]:
         raise ConfigError(f"{path}: 'axes' must map config fields to values")
     names = list(axes)
     values = [axis_values(axes[n], n) for n in names]
-    combine = data.get("combine", "product")
-    if combine == "product":
-        points = list(itertools.product(*values))
-    elif combine == "zip":
-        if len({len(v) for v in values}) != 1:
-            raise ConfigError(f"{path}: combine: zip needs axes of equal length")
-        points = list(zip(*values, strict=True))
-    else:
-        raise ConfigError(f"{path}: combine must be 'product' or 'zip'")
+    labels = [axis_labels(n, v) for n, v in zip(names, values, strict=True)]
+    points = _combine([list(range(len(v))) for v in values], data.get("combine", "product"),
+                      path)
     continuation = data.get("continuation", "none")
     if continuation not in ("none", "up", "down"):
         raise ConfigError(f"{path}: continuation must be none, up or down")
@@ -120,31 +146,55 @@ def plan(sweep_path: str | Path) -> tuple[list[list[RunSpec]], Path]:
         (n for n in names if n in ("flow.shear_rate", "flow.shear_stress")), None)
     if continuation != "none" and chain_axis not in names:
         raise ConfigError(f"{path}: continuation needs continuation_axis among the axes")
-    chains: dict[Any, list[dict[str, Any]]] = {}
+    chains: dict[Any, list[tuple[dict[str, Any], dict[str, Any]]]] = {}
     for i, point in enumerate(points):
-        vals = dict(zip(names, point, strict=True))
+        vals = {n: values[a][j] for a, (n, j) in enumerate(zip(names, point, strict=True))}
+        cols = {k: v for a, j in enumerate(point) for k, v in labels[a][j].items()}
         # independent runs are chains of one; under continuation a chain is one line along
         # the continuation axis with every other axis fixed
         group = i if continuation == "none" else tuple(
             (n, repr(v)) for n, v in vals.items() if n != chain_axis)
-        chains.setdefault(group, []).append(vals)
+        chains.setdefault(group, []).append((vals, cols))
+    notices: dict[str, None] = {}
     out_chains = []
     for members in chains.values():
         if continuation != "none":
-            members.sort(key=lambda v: v[chain_axis], reverse=continuation == "down")
+            members.sort(key=lambda m: m[0][chain_axis], reverse=continuation == "down")
         previous = None
         chain = []
-        for vals in members:
-            cfg_data = apply_settings(base, vals)
-            config = parse_config(cfg_data)  # validate every run before any starts
+        for vals, cols in members:
+            cfg_data = apply_settings(base, vals, notify=lambda d: notices.setdefault(d.notice()))
+            config = _validated(cfg_data, vals, path)  # every run before any starts
             key = _key(config.hash(), previous)
-            chain.append(RunSpec(vals, cfg_data, key, previous))
+            chain.append(RunSpec(vals, cfg_data, key, previous, cols))
             previous = key if continuation != "none" else None
         out_chains.append(chain)
+    for notice in notices:
+        print(f"{notice} (sweep {path.name})", file=sys.stderr)
     out = Path(data["out"]) if "out" in data else Path("runs") / path.stem
     if "out" in data and not out.is_absolute():
         out = path.parent / out
     return out_chains, out
+
+
+def _combine(indices: list[list[int]], combine: Any, path: Path) -> list[tuple[int, ...]]:
+    """Points of the sweep as index tuples into each axis: ``product`` or ``zip``."""
+    if combine == "product":
+        return list(itertools.product(*indices))
+    if combine == "zip":
+        if len({len(v) for v in indices}) != 1:
+            raise ConfigError(f"{path}: combine: zip needs axes of equal length")
+        return list(zip(*indices, strict=True))
+    raise ConfigError(f"{path}: combine must be 'product' or 'zip'")
+
+
+def _validated(cfg_data: dict[str, Any], vals: dict[str, Any], path: Path):
+    """The Config of one sweep point; a ConfigError names the point."""
+    try:
+        return parse_config(cfg_data)
+    except ConfigError as exc:
+        point = ", ".join(f"{n}={v}" for n, v in vals.items())
+        raise ConfigError(f"{path}: sweep point {point}: {exc}") from None
 
 
 def _run_dir(out: Path, key: str) -> Path:
@@ -196,7 +246,8 @@ def run_chain(chain: list[RunSpec], out: str) -> list[dict[str, Any]]:
             summary["start_from"] = spec.start_from
             write_run(rdir, summary, series, config.resolved(), config.hash())
         lattice0 = np.array(summary["final_lattice"]) if "final_lattice" in summary else None
-        results.append({"values": spec.values, "key": spec.key, "summary": summary})
+        results.append({"values": spec.values, "columns": spec.columns(), "key": spec.key,
+                        "summary": summary})
     return results
 
 
@@ -267,7 +318,8 @@ def write_table(out: Path, results: list[dict[str, Any]], axis_names: list[str])
 
     rows = []
     for r in results:
-        row = {name: r["values"].get(name) for name in axis_names}
+        columns = r.get("columns", r["values"])
+        row = {name: columns.get(name) for name in axis_names}
         row["key"] = r["key"]
         _flatten("", {k: v for k, v in r["summary"].items() if k != "final_lattice"}, row)
         rows.append(row)
@@ -293,7 +345,8 @@ def run_sweep(sweep_path: str | Path, workers: int | None = None, scheduler: str
     from tqdm import tqdm
 
     chains, out = plan(sweep_path)
-    axis_names = list(chains[0][0].values)
+    axis_names = list(dict.fromkeys(k for chain in chains for spec in chain
+                                    for k in spec.columns()))
     with sweep_lock(out):
         warm_kernels(chains)
         client = None

@@ -138,3 +138,49 @@ def test_bad_sweep_file_names_the_key(tmp_path):
         with sweep_lock(tmp_path / "x"):
             with sweep_lock(tmp_path / "x"):
                 pass
+
+
+def test_kind_axis_drops_rejected_parameters_with_one_note_per_kind(tmp_path, capsys):
+    path = _sweep(tmp_path, {"hydrodynamics.kind": ["stokesian", "dilute"],
+                             "flow.shear_rate": [0.3, 0.5]},
+                  set={"hydrodynamics": {"kind": "stokesian", "lubrication_cutoff": 3.5}})
+    chains, _ = plan(path)
+    specs = [spec for chain in chains for spec in chain]
+    assert len(specs) == 4
+    for spec in specs:
+        assert spec.config["hydrodynamics"] == (
+            {"kind": "dilute"} if spec.values["hydrodynamics.kind"] == "dilute"
+            else {"kind": "stokesian", "lubrication_cutoff": 3.5})
+    notes = [line for line in capsys.readouterr().err.splitlines() if line.startswith("note:")]
+    assert notes == ["note: hydrodynamics.kind=dilute does not take lubrication_cutoff; dropped "
+                     "from the config (sweep sweep.yaml)"]
+    assert {"hydrodynamics.kind": "dilute", "flow.shear_rate": 0.3} in [s.columns() for s in specs]
+
+
+def test_a_whole_swept_section_is_labelled_by_its_kind_and_varying_keys(tmp_path):
+    path = _sweep(tmp_path, {"hydrodynamics": [{}, {"kind": "far_field"},
+                                               {"kind": "stokesian", "ewald_tol": 1e-6}]})
+    chains, _ = plan(path)
+    assert [spec.columns() for chain in chains for spec in chain] == [
+        {"hydrodynamics.kind": "dilute", "hydrodynamics.ewald_tol": None},
+        {"hydrodynamics.kind": "far_field", "hydrodynamics.ewald_tol": 1e-8},
+        {"hydrodynamics.kind": "stokesian", "hydrodynamics.ewald_tol": 1e-6}]
+    same = _sweep(tmp_path, {"hydrodynamics": [{"kind": "dilute"}, {"kind": "far_field"}]})
+    assert [s.columns() for c in plan(same)[0] for s in c] == [
+        {"hydrodynamics.kind": "dilute"}, {"hydrodynamics.kind": "far_field"}]
+
+
+def test_a_whole_swept_section_gets_kind_columns_in_the_table(tmp_path):
+    path = _sweep(tmp_path, {"hydrodynamics": [{"kind": "dilute"}]},
+                  set={"run.max_cycles": 2})
+    table, _ = run_sweep(path, workers=1, progress=False)
+    with open(table, newline="") as fh:
+        header = next(csv.reader(fh))
+    assert header[:2] == ["hydrodynamics.kind", "key"]
+
+
+def test_an_invalid_point_names_the_point(tmp_path):
+    path = _sweep(tmp_path, {"hydrodynamics.kind": ["dilute", "lubricated"]})
+    with pytest.raises(ConfigError, match="sweep point hydrodynamics.kind=lubricated: "
+                                          "hydrodynamics.kind: unknown hydrodynamics kind"):
+        plan(path)

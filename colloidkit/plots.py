@@ -28,6 +28,7 @@ import yaml
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from colloidkit import lattice as lat
 from colloidkit.io import atomic_path, write_text
@@ -388,7 +389,8 @@ def energy_figure(run: RunData, layer: Layer, potential) -> Plot:
                f"{gx.shape[1]}x{gx.shape[0]} grid; contour interval {levels[1] - levels[0]:.3g} "
                "(top decile of V left blank). "
                + run_caption(run.summary, ("shear_stress", "viscosity")))
-    fig, (ax,) = new_figure("Stored electrostatic energy V and the x3 trajectory "
+    kind = getattr(potential, "name", type(potential).__name__)
+    fig, (ax,) = new_figure(f"Stored energy V of the {kind} potential and the x3 trajectory "
                              "(cf. paper Fig. 13)", caption, size=_figure_size(layer, 1.2))
     cs = ax.contour(gx, gz, v, levels=levels, cmap="viridis", linewidths=0.8, zorder=2)
     _draw_layer(ax, layer, filled=False)
@@ -429,6 +431,7 @@ class SweepRow:
     values: dict[str, float]
     config_path: Path
     cost: dict[str, float] = field(default_factory=dict)
+    control: float = math.nan  # the configured shear_rate (mode rate) or shear_stress
 
     def get(self, name: str) -> float:
         return self.values.get(name, math.nan)
@@ -461,7 +464,8 @@ def _row(raw: dict[str, str], axes: list[str], runs: Path) -> SweepRow:
         values["shear_rate"] = values["viscosity"] = math.nan
     group = tuple((a, raw[a]) for a in axes if a not in FLOW_AXES)
     cost = {k: _number(raw.get(k)) for k in ("wall_time_s", "rhs_evals")}
-    return SweepRow(raw["key"], group, mode, status, values, cfg_path, cost)
+    control = _number(str(flow.get("shear_stress" if mode == "stress" else "shear_rate", "")))
+    return SweepRow(raw["key"], group, mode, status, values, cfg_path, cost, control)
 
 
 def load_sweep(path: Path) -> list[SweepRow]:
@@ -488,8 +492,11 @@ def _relative_sigma(row: SweepRow, key: str) -> float:
     return abs(row.get(f"uncertainty.{key}") / value) if value != 0.0 else math.nan
 
 
-def sweep_caption(rows: list[SweepRow], keys: Sequence[str]) -> str:
-    """Accuracy and cost of a sweep figure: ranges over its runs, and how many runs are what."""
+def sweep_caption(rows: list[SweepRow], keys: Sequence[str],
+                  unsteady: str = "grey, hollow",
+                  failed: str = "grey x on an axis at the value they have") -> str:
+    """Accuracy and cost of a sweep figure: ranges over its runs, and how many runs are what;
+    ``unsteady`` and ``failed`` say how the figure marks those runs."""
     counts = {s: sum(r.status == s for r in rows) for s in ("ok", "unsteady", "at_rest", "failed")}
     measured = [r for r in rows if r.status in ("ok", "unsteady")]
     spread = "; ".join(f"sigma({k})/|{k}| {_span([_relative_sigma(r, k) for r in measured])}"
@@ -499,16 +506,23 @@ def sweep_caption(rows: list[SweepRow], keys: Sequence[str]) -> str:
     seeded = sum(r.get("roundoff_seeded_departures") > 0 for r in measured)
     seeding = (f" {seeded} runs have slips seeded by round-off: their averages may depend on "
                "numerical noise beyond their sigma (docs/accuracy.md)." if seeded else "")
-    return (f"{len(rows)} runs: {counts['ok']} steady, {counts['unsteady']} not steady (grey, "
-            f"hollow), {counts['at_rest']} at rest and {counts['failed']} failed (grey x on an "
-            f"axis at the value they have). 1 sigma over the runs: {spread}. Energy-balance "
+    return (f"{len(rows)} runs: {counts['ok']} steady, {counts['unsteady']} not steady "
+            f"({unsteady}), {counts['at_rest']} at rest and {counts['failed']} failed "
+            f"({failed}). 1 sigma over the runs: {spread}. Energy-balance "
             f"residual {_span([r.get('energy_balance_error') for r in measured])}. Cost per run: "
             f"wall time {_span(wall, 3)} s (total {_fmt(total, 3)} s), rhs evals "
             f"{_span([r.cost['rhs_evals'] for r in rows], 3)}.{seeding}")
 
 
+def axis_name(column: str) -> str:
+    """Short name of a swept column: ``hydrodynamics.kind`` -> ``hydrodynamics``, ``lattice.phi``
+    -> ``phi``."""
+    parts = column.split(".")
+    return parts[-2] if parts[-1] == "kind" and len(parts) > 1 else parts[-1]
+
+
 def _label(group: tuple[tuple[str, str], ...]) -> str:
-    return ", ".join(f"{k.split('.')[-1]}={v}" for k, v in group) or "all runs"
+    return ", ".join(f"{axis_name(k)}={v}" for k, v in group if v != "") or "all runs"
 
 
 @dataclass(frozen=True)
@@ -540,9 +554,9 @@ def _draw_curve(ax, rows: list[SweepRow], panel: Panel, color: str, marker: str)
     good = sorted((r for r in rows if r.status == "ok" and _positive(panel.x(r))
                    and _positive(panel.y(r))), key=lambda r: r.get(control))
     if good:
-        ax.errorbar([panel.x(r) for r in good], [panel.y(r) for r in good],
-                    xerr=[np.nan_to_num(panel.xerr(r)) for r in good],
-                    yerr=[np.nan_to_num(panel.yerr(r)) for r in good], color=color,
+        xs, ys = [panel.x(r) for r in good], [panel.y(r) for r in good]
+        ax.errorbar(xs, ys, xerr=visible_errors(xs, [panel.xerr(r) for r in good]),
+                    yerr=visible_errors(ys, [panel.yerr(r) for r in good]), color=color,
                     marker=marker, ms=5, lw=1, capsize=2, mfc=color if filled else "white")
     for r in rows:
         if r.status == "ok":
@@ -556,6 +570,22 @@ def _draw_curve(ax, rows: list[SweepRow], panel: Panel, color: str, marker: str)
         elif _positive(y):
             ax.plot(0.0, y, "x", color=GREY, ms=6, transform=ax.get_yaxis_transform(),
                     clip_on=False)
+
+
+#: Smallest error bar drawn, relative to the value (log axes) or to the panel's largest |value|.
+VISIBLE_ERROR = 2e-3
+
+
+def visible_errors(values: Sequence[float], errors: Sequence[float],
+                   scale: float | None = None) -> list[float] | None:
+    """The one-sigma errors worth drawing: those above VISIBLE_ERROR times ``scale`` (default:
+    each value's own magnitude, right for log axes), 0 otherwise; None if none is visible, so
+    that no zero-length bars or caps are drawn (a controlled rate's 1e-16 spread, say)."""
+    out = []
+    for v, e in zip(values, errors, strict=True):
+        ref = abs(v) if scale is None else scale
+        out.append(float(e) if math.isfinite(e) and e > VISIBLE_ERROR * ref else 0.0)
+    return out if any(out) else None
 
 
 def _curves(rows: list[SweepRow], by: Callable[[SweepRow], Any]) -> dict[Any, list[SweepRow]]:
@@ -755,10 +785,139 @@ def collapsed_figure(rows: list[SweepRow], scales: dict[tuple, Scale]) -> Plot:
     return Plot("collapsed", fig, _table(shown, RHEOLOGY_KEYS, extra))
 
 
+def is_ablation(rows: list[SweepRow]) -> bool:
+    """True when every run has the same flow (one mode, one configured rate or stress) and
+    something else is swept: an ablation, drawn as bars per combination, not as curves."""
+    controls = {(r.mode, r.control) for r in rows}
+    return len(rows) >= 2 and bool(rows[0].group) and len(controls) == 1
+
+
+#: Bars of the ablation figure: panel -> {summary key: legend label}.
+ABLATION_PANELS = (
+    ({"viscosity": r"$\eta$ (total)", "viscosity_hydrodynamic": r"$\eta_{hyd}$",
+      "viscosity_electrostatic": r"$\eta_{el}$"}, r"viscosity  [$\eta_s$]"),
+    ({"N1": r"$N_1$", "N2": r"$N_2$"}, r"$N_1, N_2$  [$3\epsilon\psi^2/a^2$]"),
+)
+UNSTEADY_HATCH = "////"
+
+
+def _measured(rows: list[SweepRow]) -> list[SweepRow]:
+    return [r for r in rows if r.status in ("ok", "unsteady")]
+
+
+def _panel_scale(rows: list[SweepRow], keys: Sequence[str]) -> float:
+    """Largest |value| of ``keys`` over the measured runs: the reference of visible errors."""
+    return max((abs(r.get(k)) for r in _measured(rows) for k in keys
+                if math.isfinite(r.get(k))), default=0.0)
+
+
+def _bar_panel(ax, rows: list[SweepRow], keys: dict[str, str]) -> int:
+    """Grouped bars of ``keys`` per run (one group per combination, x = 0, 1, ...), one-sigma
+    error bars where visible; not-steady runs hatched, failed and at-rest runs named.
+    Returns the number of error bars drawn."""
+    width = 0.8 / len(keys)
+    measured = _measured(rows)
+    scale = _panel_scale(rows, keys)
+    drawn = 0
+    for j, (key, color) in enumerate(zip(keys, COLORS, strict=False)):
+        for i, r in enumerate(rows):
+            if r not in measured or not math.isfinite(r.get(key)):
+                continue
+            x = i + (j - (len(keys) - 1) / 2) * width
+            unsteady = r.status == "unsteady"
+            ax.bar(x, r.get(key), width, color=color, alpha=0.55 if unsteady else 1.0,
+                   hatch=UNSTEADY_HATCH if unsteady else None, edgecolor="0.2", lw=0.6)
+            err = visible_errors([r.get(key)], [r.get(f"uncertainty.{key}")], scale)
+            if err is not None:
+                ax.errorbar(x, r.get(key), yerr=err, fmt="none", ecolor="k", elinewidth=1,
+                            capsize=3)
+                drawn += 1
+    for i, r in enumerate(rows):
+        if r.status in ("failed", "at_rest"):
+            ax.text(i, 0.0, "failed" if r.status == "failed" else "at rest", rotation=90,
+                    ha="center", va="bottom", fontsize=7, color="0.3",
+                    transform=ax.get_xaxis_transform())
+    for _, _, b in _blocks(rows)[:-1]:
+        ax.axvline(b + 0.5, color="0.75", lw=0.6)
+    ax.axhline(0.0, color="0.4", lw=0.6)
+    ax.grid(True, axis="y", lw=0.3, color="0.85")
+    ax.set_xlim(-0.6, len(rows) - 0.4)
+    return drawn
+
+
+def _blocks(rows: list[SweepRow]) -> list[tuple[str, int, int]]:
+    """Runs of consecutive rows with the same values of all but the last swept axis:
+    (label, first index, last index)."""
+    blocks: list[tuple[str, int, int]] = []
+    for i, r in enumerate(rows):
+        label = ", ".join(v for _, v in r.group[:-1])
+        if blocks and blocks[-1][0] == label:
+            blocks[-1] = (label, blocks[-1][1], i)
+        else:
+            blocks.append((label, i, i))
+    return blocks
+
+
+def _category_labels(ax, rows: list[SweepRow]) -> None:
+    """Label the combinations under ``ax`` and name the axes: the last swept axis per bar
+    group, the axes before it once per block of groups, blocks separated by ticks."""
+    names = [axis_name(k) for k, _ in rows[0].group]
+    inner = [dict(r.group)[rows[0].group[-1][0]] for r in rows]
+    ax.set_xticks(range(len(rows)), labels=inner, fontsize=8)
+    if len(names) == 1:
+        ax.set_xlabel(names[0])
+        return
+    blocks = _blocks(rows)
+    sec = ax.secondary_xaxis(location=0)
+    sec.set_xticks([0.5 * (a + b) for _, a, b in blocks],
+                   labels=[f"\n{label}" for label, _, _ in blocks], fontsize=8.5)
+    sec.tick_params("x", length=0, pad=8)
+    edges = ax.secondary_xaxis(location=0)
+    edges.set_xticks([b + 0.5 for _, _, b in blocks[:-1]], labels=[])
+    edges.tick_params("x", length=30, width=0.8, color="0.5")
+    sec.set_xlabel(f"{names[-1]} (upper row), grouped by {', '.join(names[:-1])} (lower row)")
+
+
+def ablation_figure(rows: list[SweepRow]) -> Plot:
+    """Grouped bars of eta, eta_hyd, eta_el (top) and N1, N2 (bottom) for each combination of an
+    ablation (``is_ablation``), one-sigma error bars; not-steady runs hatched."""
+    mode, control = rows[0].mode, rows[0].control
+    flow = f"controlled {'shear stress' if mode == 'stress' else 'shear rate'} {control:.4g}"
+    keys = tuple(k for keys, _ in ABLATION_PANELS for k in keys)
+    caption = (f"All runs at {flow}. Error bars: the one-sigma uncertainty of summary.json, drawn "
+               f"where larger than {VISIBLE_ERROR:.1%} of the panel's largest |value|. "
+               + sweep_caption(rows, ("viscosity", "N1", "N2"), unsteady="hatched, pale",
+                               failed="no bar, named"))
+    names = " x ".join(axis_name(k) for k, _ in rows[0].group)
+    fig, axes = new_figure(f"Ablation: {names} at {flow}", caption, nrows=2,
+                            size=(max(6.4, 2.0 + 0.95 * len(rows)), 7.2), sharex=True)
+    drawn = 0
+    for ax, (panel_keys, ylabel) in zip(axes, ABLATION_PANELS, strict=True):
+        drawn += _bar_panel(ax, rows, panel_keys)
+        ax.set_ylabel(ylabel)
+        handles = [Patch(facecolor=c, edgecolor="0.2", label=lbl)
+                   for lbl, c in zip(panel_keys.values(), COLORS, strict=False)]
+        if any(r.status == "unsteady" for r in rows):
+            handles.append(Patch(facecolor="white", edgecolor="0.2", hatch=UNSTEADY_HATCH,
+                                 label="not steady"))
+        ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    axes[0].tick_params("x", labelbottom=False)
+    _category_labels(axes[-1], rows)
+    bars = len(_measured(rows)) * len(keys)
+    fig.supxlabel("\n".join(textwrap.wrap(
+        f"{drawn} of {bars} error bars are large enough to draw. " + caption,
+        width=int(fig.get_figwidth() * 17))), x=0.01, ha="left", fontsize=6.5, color="0.25")
+    columns = {axis: [dict(r.group).get(axis, "") for r in rows] for axis, _ in rows[0].group}
+    return Plot("ablation", fig, _table(rows, keys, columns))
+
+
 def sweep_figures(path: Path, rows: list[SweepRow]) -> list[Plot]:
-    """Every figure that applies to a sweep."""
+    """Every figure that applies to a sweep: the ablation bars when all runs share one flow
+    (``is_ablation``), otherwise the curves."""
     if not rows:
         raise ValueError(f"{path / 'results.csv'} has no rows")
+    if is_ablation(rows):
+        return [ablation_figure(rows)]
     plots = [rheology_figure(rows), viscosity_parts_figure(rows)]
     scales = collapse_scales(rows, static_modulus)
     if scales:

@@ -215,3 +215,15 @@ def test_cli_plot_command(run_dir, run_pngs):
     result = CliRunner().invoke(cli, ["plot", str(run_dir)])
     assert result.exit_code == 0, result.output
     assert result.output.count("wrote ") == len(RUN_FIGURES)
+
+
+def test_energy_contour_title_names_the_potential_kind(run_dir):
+    run = plots.load_run(run_dir)
+    potential = build_components(load_config(run_dir / "config.resolved.yaml"))[0]
+    figure = plots.energy_figure(run, plots.base_layer(run), potential).figure
+    assert figure.get_suptitle().startswith("Stored energy V of the debye_huckel potential")
+
+
+def test_curve_labels_name_the_swept_axis_not_kind():
+    group = (("hydrodynamics.kind", "dilute"), ("constraint.kind", "base"), ("lattice.phi", "0.3"))
+    assert plots._label(group) == "hydrodynamics=dilute, constraint=base, phi=0.3"

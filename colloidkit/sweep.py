@@ -47,7 +47,29 @@ from colloidkit.config import (
     resolve_section,
 )
 
-SWEEP_KEYS = {"base", "set", "axes", "combine", "continuation", "continuation_axis", "out"}
+#: Every key of a sweep file and what it does (docs/config_reference.md is made from this).
+SWEEP_FILE_KEYS = {
+    "base": "required. The config every run starts from: a path (relative to the sweep file) or "
+            "an inline mapping",
+    "set": "optional mapping of dotted config keys to values, applied to `base` before the "
+           "axes (e.g. `{run.max_cycles: 50}`)",
+    "axes": "required mapping of dotted config keys to values: a list, `{log: [a, b], num: n}` "
+            "or `{linear: [a, b], num: n}`. A key may be a whole section (a list of mappings, "
+            "labelled in results.csv by `<section>.kind` and the keys that differ). Setting a "
+            "model kind (`hydrodynamics.kind`, `constraint.kind`, `potential.kind`, "
+            "`integrator.kind`) or `flow.mode` drops the parameters the new choice does not "
+            "take (one note on stderr)",
+    "combine": "`product` (default: every combination, first axis outermost) or `zip` (axes of "
+               "equal length, taken together)",
+    "continuation": "`none` (default; independent runs), `up` or `down`: along "
+                    "`continuation_axis`, each run starts from the previous run's final lattice",
+    "continuation_axis": "the axis continued along (default: `flow.shear_rate` or "
+                         "`flow.shear_stress`, whichever is swept)",
+    "out": "output directory, relative to the sweep file (default `runs/<sweep file stem>`): "
+           "`results.csv` (one row per run: swept columns, `key`, then every summary key) and "
+           "`runs/<key>/` (each run's summary.json, timeseries.h5, config.resolved.yaml)",
+}
+SWEEP_KEYS = set(SWEEP_FILE_KEYS)
 
 
 class SweepError(RuntimeError):

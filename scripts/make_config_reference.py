@@ -14,12 +14,14 @@ import argparse
 import importlib.metadata as md
 import json
 import sys
+import textwrap
 from pathlib import Path
 from typing import Any
 
 from colloidkit.config import PLUGIN_SECTIONS, json_schema
 from colloidkit.interfaces import Params
 from colloidkit.registry import ENTRY_POINT_GROUP, Registry, build_registry
+from colloidkit.sweep import SWEEP_FILE_KEYS
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "config_reference.md"
 HEADER = """\
@@ -104,7 +106,36 @@ def render(schema: dict[str, Any]) -> str:
         for variant in sub["oneOf"]:
             lines += [f"### `{section}: {{kind: {variant['properties']['kind']['const']}}}`", ""]
             lines += [*_description(variant), *_table(variant, skip=("kind",)), ""]
+    lines += sweep_section()
     return "\n".join(lines).rstrip() + "\n"
+
+
+SWEEP_EXAMPLE = """\
+```yaml
+# a file in configs/sweeps/ (compare configs/sweeps/fcc2_full_ablation.yaml)
+base: ../fcc2_full.yaml
+set: {run.max_cycles: 400}
+axes:
+  hydrodynamics.kind: [dilute, far_field, stokesian]
+  constraint.kind: [base, no_normal]
+  # flow.shear_rate: {log: [1.0e-3, 1.0e-1], num: 8}
+  # hydrodynamics: [{kind: dilute}, {kind: stokesian, lubrication_cutoff: 3.5}]
+combine: product
+out: ../../runs/fcc2_full_ablation
+```"""
+
+
+def sweep_section() -> list[str]:
+    """The sweep-file format: every key of ``colloidkit.sweep.SWEEP_FILE_KEYS`` and an example."""
+    rows = ["| key | meaning |", "|---|---|"]
+    rows += [f"| `{key}` | {_text(text)} |" for key, text in SWEEP_FILE_KEYS.items()]
+    intro = textwrap.fill(
+        "A sweep file is a YAML mapping with these keys (any other is an error naming the valid "
+        "ones). Every point is validated before any run starts; an invalid one is named. Runs "
+        "are keyed by their config hash, so a rerun skips finished runs. `colloidkit plot OUT` "
+        "draws the result (docs/figures.md).", width=99)
+    return ["## Sweep files (`colloidkit sweep SWEEP`)", "", intro, "", *rows, "", SWEEP_EXAMPLE,
+            ""]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -31,3 +31,21 @@ def test_reference_lists_every_builtin_kind_and_every_section():
             assert f"### `{section}: {{kind: {name}}}`" in text
     for section in ("lattice", "flow", "run", "output"):
         assert f"## `{section}`" in text
+
+
+def test_reference_gives_every_sweep_file_key_and_a_valid_example(tmp_path):
+    import yaml
+
+    from colloidkit.sweep import SWEEP_FILE_KEYS, plan
+
+    script = _script()
+    text = script.PAGE.read_text()
+    section = text[text.index("## Sweep files"):]
+    for key in SWEEP_FILE_KEYS:
+        assert f"| `{key}` |" in section
+    example = yaml.safe_load(section.split("```yaml")[1].split("```")[0])
+    assert set(example) <= set(SWEEP_FILE_KEYS)
+    example["base"] = str(SCRIPT.parents[1] / "configs" / "fcc2_full.yaml")
+    (tmp_path / "sweep.yaml").write_text(yaml.safe_dump(example))
+    chains, _ = plan(tmp_path / "sweep.yaml")
+    assert sum(len(c) for c in chains) == 6

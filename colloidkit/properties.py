@@ -12,6 +12,8 @@ from colloidkit.config import Config
 from colloidkit.registry import Registry
 from colloidkit.simulation import shear_viscosity
 
+BASIS_LAYOUT_DOC = ("rows are the vectors x1, x2, x3 (units a), as lattice.vectors takes them; "
+                    "the lattice matrix X has them as columns")
 RESISTANCE_BASIS_DOC = (
     "orthonormal symmetric-traceless basis: B0=(e1e2+e2e1)/sqrt2, B1=(e1e3+e3e1)/sqrt2, "
     "B2=(e2e3+e3e2)/sqrt2, B3=(e1e1-e2e2)/sqrt2, B4=(e1e1+e2e2-2e3e3)/sqrt6; T = R.E, solvent = 2I"
@@ -31,6 +33,7 @@ def static_properties(config: Config, reg: Registry | None = None) -> dict:
         "lattice": config.lattice.kind,
         "phi": lat.volume_fraction(x),
         "basis": x.T.tolist(),
+        "basis_layout": BASIS_LAYOUT_DOC,
         "G0": potential.modulus(x),
         "energy": potential.energy(x),
         "electrostatic_stress": potential.stress(x).tolist(),

@@ -12,6 +12,11 @@ Sweep file (YAML)::
     continuation_axis: flow.shear_rate    #   from the previous run's final lattice
     out: ../runs/my_sweep                 # default: runs/<sweep file stem>
 
+Every key is described in ``SWEEP_FILE_KEYS`` (rendered in docs/config_reference.md). An axis
+``hydrodynamics.kind`` (or any model kind, or ``flow.mode``) switches the model through
+``config.apply_settings``: the base's parameters the new kind does not take are dropped, with one
+note on stderr per distinct drop. results.csv labels a whole swept plugin section by its kind.
+
 Each run is keyed by its config hash (plus, under continuation, the key of the run it starts
 from) and written to ``out/runs/<key>/`` the moment it finishes, atomically. Re-running a sweep
 skips finished runs, so a sweep killed at any moment resumes losing nothing. Runs execute on a

@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from colloidkit import polycrystal as pc
-from colloidkit.beyond import QUICK, STRESS_TOP, beyond
+from colloidkit.beyond import QUICK, beyond
 from colloidkit.cli import cli
 
 FIGURES = ("orientation_map", "flow_curves", "critical_stresses", "polycrystal", "hysteresis")
@@ -86,20 +86,36 @@ def test_quick_numbers_are_finite_and_the_bounds_consistent(quick):
             assert o["tau1"] > o["tau2"] > 0 and o["rate1"] < o["rate2"]
 
 
-def test_quick_hysteresis_sweeps_in_order_from_rest_to_flow(quick):
+def test_quick_hysteresis_jumps_are_rest_flow_at_the_yield_stress(quick):
+    """What the sweeps computed, against what the study claims (docs/beyond.md, finding 4): no
+    tau1*/tau2* loop under controlled stress; going up the lattice rests up to the static yield
+    stress and then flows, coming down it flows down to it and then stops; on the flowing
+    branch eta <rate> is the imposed stress and the viscosity thins, and far above yield the
+    two sweeps reach the same state (history matters only near yield)."""
     _, _, data = quick
     hyst, ys = data["hysteresis"], data["yield_stress"]
     assert ys["lower"] < ys["yield_stress"] < ys["upper"]
-    up = [p["stress"] for p in hyst["up"]["points"]]
-    down = [p["stress"] for p in hyst["down"]["points"]]
-    assert up == sorted(up) and down == sorted(down, reverse=True)
-    assert len(up) >= QUICK.stress_points
-    assert ys["yield_stress"] < up[-1] <= STRESS_TOP * ys["yield_stress"]
-    assert hyst["up"]["points"][-1]["flowing"]  # above the static yield stress it flows
     for d in ("up", "down"):
-        j = hyst[d]["jump"]
-        if j is not None:
-            assert min(up) <= min(j["before"], j["after"]) < max(j["before"], j["after"]) <= max(up)
+        points = [p for p in hyst[d]["points"] if not p["failed"]]
+        assert len(points) >= QUICK.stress_points
+        for p in points:
+            if p["stress"] < ys["lower"]:
+                assert not p["flowing"] and abs(p["rate"]) < 1e-6, (d, p)
+            if p["stress"] > ys["upper"]:
+                assert p["flowing"], (d, p)
+            if p["flowing"]:
+                assert p["viscosity"] * p["rate"] == pytest.approx(p["stress"], rel=1e-12)
+        flowing = sorted((p["stress"], p["viscosity"]) for p in points if p["flowing"])
+        assert len(flowing) >= 2
+        assert all(b[1] < a[1] for a, b in zip(flowing, flowing[1:], strict=False))  # thins
+        # the largest jump is the start (up) or stop (down) of flow, bracketing tau_sy
+        jump = hyst[d]["jump"]
+        assert jump["flowing_before"] is (d == "down") and jump["flowing_after"] is (d == "up")
+        low, high = sorted((jump["before"], jump["after"]))
+        assert low < ys["upper"] and high > ys["lower"]
+    top = max(hyst["both_flowing"], key=lambda b: b["stress"])
+    assert top["stress"] > 2 * ys["yield_stress"]
+    assert abs(top["eta_up"] - top["eta_down"]) < 3 * top["sigma"]
 
 
 def test_beyond_command_rejects_zero_workers():

@@ -11,9 +11,11 @@ import copy
 
 import numpy as np
 import pytest
+from stress_mode import HYDRODYNAMICS, assert_meets_imposed_stress
 
 from colloidkit.config import parse_config
-from colloidkit.runner import build_components, run
+from colloidkit.reference import table_ii_row
+from colloidkit.runner import build_components, integrate, run
 from colloidkit.simulation import shear_viscosity
 
 SCENE = {
@@ -82,20 +84,84 @@ def test_shear_rate_10_full_sd_is_hydrodynamic(builtin_registry):
 
 
 def test_dense_crystal_phi_0_42_dilute_converges(builtin_registry):
-    _, s = _run(builtin_registry, lattice={"phi": 0.42}, flow={"mode": "rate", "shear_rate": 0.1})
+    """phi = 0.42, rate 0.1: besides converging, the averages must be the physics of the model.
+    Dilute hydrodynamics give exactly Einstein's 1 + 5 phi / 2 (measured to 1e-14), the
+    electrostatics add a positive part (measured 0.174 of 2.224), eta <rate> is the computed
+    mean stress with <rate> the imposed one, and eq. 17 holds at every stored step."""
+    data = copy.deepcopy(SCENE)
+    data.update(lattice={**SCENE["lattice"], "phi": 0.42},
+                flow={"mode": "rate", "shear_rate": 0.1})
+    res = integrate(parse_config(data, builtin_registry), reg=builtin_registry)
+    s = res.summary
     _converged(s)
+    # det X conserved along the run, up to the 1e-3 perturbation of x3 (measured 1.3e-5)
+    assert s["phi"] == pytest.approx(0.42, rel=1e-4) and s["volume_drift"] < 1e-4
+    einstein = 1 + 2.5 * 0.42
+    assert s["viscosity_hydrodynamic"] == pytest.approx(einstein, rel=1e-12)
+    assert s["viscosity_electrostatic"] > 0.02 * einstein
+    assert s["viscosity"] == pytest.approx(
+        s["viscosity_hydrodynamic"] + s["viscosity_electrostatic"], rel=1e-12)
+    assert s["viscosity"] * 0.1 == pytest.approx(s["shear_stress"], rel=1e-12)
+    scale = np.max(np.abs(res.series["W"]))
+    assert np.max(np.abs(res.series["energy_balance_residual"])) <= 1e-12 * scale
 
 
+def _yield_reference(builtin_registry, hydrodynamics) -> float:
+    """tau_sy of bcc at phi = 0.33, kappa = 2 from an independent source: CONVENTIONS.md's
+    quasi-static value (dilute), Table II (full SD: computed 0.0625 against 0.0626), and for
+    far_field, which neither gives, the flow/no-flow bisection (``yield_stress``, ~1 s)."""
+    if hydrodynamics == "dilute":
+        return BCC_DILUTE_YIELD
+    if hydrodynamics == "stokesian":
+        return table_ii_row("bcc", 0.33, 2.0)["tau_sy"]
+    from colloidkit.properties import yield_stress
+
+    data = copy.deepcopy(SCENE)
+    data.update(lattice={**SCENE["lattice"], "kind": "bcc"},
+                hydrodynamics={"kind": hydrodynamics})
+    return yield_stress(parse_config(data, builtin_registry), reg=builtin_registry).yield_stress
+
+
+@pytest.mark.parametrize("hydrodynamics", HYDRODYNAMICS)
 @pytest.mark.parametrize("factor, flowing", [(0.98, False), (1.02, True)])
-def test_controlled_stress_just_below_and_above_yield(builtin_registry, factor, flowing):
-    _, s = _run(builtin_registry, lattice={"kind": "bcc"},
-                flow={"mode": "stress", "shear_stress": factor * BCC_DILUTE_YIELD})
+def test_controlled_stress_just_below_and_above_yield(builtin_registry, hydrodynamics, factor,
+                                                      flowing):
+    """Within 2% of tau_sy the run must settle on the right side: rest below, flow above, and
+    S12(t) = tau throughout (dilute runs to a steady state, the others 3 cycles)."""
+    tau = factor * _yield_reference(builtin_registry, hydrodynamics)
+    data = copy.deepcopy(SCENE)
+    data.update(lattice={**SCENE["lattice"], "kind": "bcc"},
+                hydrodynamics={"kind": hydrodynamics},
+                flow={"mode": "stress", "shear_stress": tau})
+    if hydrodynamics != "dilute":
+        data["run"] = {"max_cycles": 3}
+    res = integrate(parse_config(data, builtin_registry), reg=builtin_registry)
+    s = res.summary
     assert s["flowing"] is flowing
-    if flowing:
-        _converged(s)
-        assert s["shear_stress"] == pytest.approx(factor * BCC_DILUTE_YIELD, rel=1e-12)
-    else:
+    assert_meets_imposed_stress(res, tau)
+    if not flowing:
         assert s["stop_reason"] == "at_rest" and abs(s["shear_rate"]) < 1e-6
+    elif hydrodynamics == "dilute":
+        _converged(s)
+    else:
+        assert s["energy_balance_error"] < 1e-4
+        # just above tau_sy the flow is slow and mostly electrostatic (measured eta ~ 10)
+        assert s["viscosity_electrostatic"] > s["viscosity_hydrodynamic"]
+
+
+def test_controlled_stress_with_no_normal_full_sd(builtin_registry):
+    """Controlled stress with the no_normal constraint (its yield stress is otherwise only in
+    the slow rows): fcc2 at 1.5 times its hydrodynamics-free tau_sy (0.082186), full SD, three
+    cycles; the relaxation (G32 only) enters the rate solve through R_TE."""
+    tau = 1.5 * 0.082186
+    data = copy.deepcopy(SCENE)
+    data.update(constraint={"kind": "no_normal"}, hydrodynamics={"kind": "stokesian"},
+                flow={"mode": "stress", "shear_stress": tau}, run={"max_cycles": 3})
+    res = integrate(parse_config(data, builtin_registry), reg=builtin_registry)
+    assert res.summary["flowing"]
+    assert_meets_imposed_stress(res, tau)
+    assert np.all(res.series["X"][:, 1, :] == res.series["X"][0, 1, :])  # layers held
+    assert res.summary["energy_balance_error"] < 1e-4
 
 
 def test_unstable_bcc_kappa_7_6_runs_and_is_flagged(builtin_registry):
@@ -127,6 +193,21 @@ def test_shear_rate_1e_5_converges_or_is_flagged(builtin_registry):
     assert not any("energy balance" in f for f in s["flags"])
     _, tight = _run(builtin_registry, flow=flow, run=bounded, integrator={"rtol": 1e-7})
     assert tight["energy_balance_error"] < 0.5 * s["energy_balance_error"]
+
+
+def test_energy_balance_residual_falls_with_rtol_on_a_stiff_run(builtin_registry):
+    """The default suite's representative of the slow rate-1e-5 test: the same stiff scene
+    (G0/(eta gamma-dot) ~ 2e4, default ``auto``) bounded to 2 cycles, ~2 s a run. The eq. 17
+    residual is integration error, so it must fall as rtol tightens. Measured: 2.5e-3, 1.6e-4,
+    5.4e-5 at rtol 1e-4, 1e-5, 1e-6."""
+    residual = {}
+    for rtol in (1e-4, 1e-5, 1e-6):
+        _, s = _run(builtin_registry, flow={"mode": "rate", "shear_rate": 1e-5},
+                    run={"max_cycles": 2}, integrator={"rtol": rtol})
+        assert s["flowing"] and np.isfinite(s["energy_balance_error"])
+        residual[rtol] = s["energy_balance_error"]
+    assert residual[1e-5] < residual[1e-4] and residual[1e-6] < residual[1e-5]
+    assert residual[1e-6] < 0.1 * residual[1e-4]
 
 
 def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):

@@ -7,7 +7,8 @@ cycles come from differences of Q, so they are as accurate as the integration.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import dataclasses
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,11 +23,13 @@ SUMMARY_KEYS = ("shear_rate", "shear_stress", "viscosity", "viscosity_hydrodynam
 
 @dataclass(frozen=True)
 class Boundary:
-    """State at a cycle boundary: time, time integrals Q, and stored energy V."""
+    """State at a cycle boundary: time, time integrals Q, stored energy V and the lattice X
+    (any basis; None where not kept)."""
 
     t: float
     q: np.ndarray
     energy: float
+    lattice: np.ndarray | None = None
 
 
 def window_averages(a: Boundary, b: Boundary) -> dict[str, float]:
@@ -80,7 +83,8 @@ def _averages(dt: float, dq_total: np.ndarray, d_energy: float) -> dict[str, flo
 
 @dataclass(frozen=True)
 class SteadyState:
-    """Averages over the last ``blocks`` blocks of ``multiplicity`` cycles each."""
+    """Averages over the last ``blocks`` blocks of ``multiplicity`` cycles each; ``block_means``
+    holds the (blocks + 1) block averages, the one before the window first."""
 
     averages: dict[str, float]
     uncertainty: dict[str, float]
@@ -88,6 +92,7 @@ class SteadyState:
     blocks: int
     start: Boundary
     end: Boundary
+    block_means: tuple[dict[str, float], ...] = ()
 
 
 #: Keys compared on a common scale: max(|N1|, |N2|, NORMAL_FLOOR |shear stress|) of the block
@@ -99,7 +104,8 @@ NORMAL_FLOOR = 0.01
 
 def steady_state(boundaries: list[Boundary], blocks: int, tol: float,
                  keys: str | Sequence[str], transient: int = 1,
-                 max_multiplicity: int = 1) -> SteadyState | None:
+                 max_multiplicity: int = 1,
+                 closes: Callable[[int], bool] | None = None) -> SteadyState | None:
     """Steady periodic state if the last ``blocks`` blocks each agree with their predecessor.
 
     A block is ``m`` consecutive cycles, m = 1, 2, ... ``max_multiplicity``, smallest first:
@@ -107,7 +113,9 @@ def steady_state(boundaries: list[Boundary], blocks: int, tol: float,
     modulations of the lateral motion whose period spans many lattice periods; averaging over
     whole blocks removes them. ``keys`` (SUMMARY_KEYS names) are the quantities compared;
     agreement means |b_j - b_{j-1}| <= tol * scale, the scale being |mean| of that key, or
-    for the normal stress differences max(|N1|, |N2|, NORMAL_FLOOR * |shear stress|). The
+    for the normal stress differences max(|N1|, |N2|, NORMAL_FLOOR * |shear stress|), and, if
+    given, ``closes(m)`` (the last m cycles return the lattice to itself: a periodic orbit, not
+    blocks that agree near the turning point of a slow modulation). The
     one-sigma uncertainty of each average is the largest of the standard error of the block
     values, their mean's distance from the block before the window (a quantity still drifting,
     one not in ``keys``, shows its drift there rather than a small spread), and its distance
@@ -126,6 +134,8 @@ def steady_state(boundaries: list[Boundary], blocks: int, tol: float,
                 for i, j in zip(idx[:-1], idx[1:], strict=True)]
         if not all(_agree(vals, key, tol) for key in keys):
             continue
+        if closes is not None and not closes(m):
+            continue
         start, end = boundaries[idx[1]], boundaries[idx[-1]]
         averages = window_averages(start, end)
         smooth = weighted_averages(boundaries[idx[0]:])
@@ -135,14 +145,18 @@ def steady_state(boundaries: list[Boundary], blocks: int, tol: float,
             spread = float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else 0.0
             unc[k] = max(spread, float(abs(x.mean() - vals[0][k])),
                          float(abs(smooth[k] - averages[k])))
-        return SteadyState(averages, unc, m, blocks, start, end)
+        return SteadyState(averages, unc, m, blocks, start, end, tuple(vals))
     return None
 
 
-def _agree(vals: list[dict[str, float]], key: str, tol: float) -> bool:
+def _agree(vals: Sequence[dict[str, float]], key: str, tol: float) -> bool:
     """Successive block values of ``key`` within tol of its scale (see ``steady_state``)."""
     series = np.array([v[key] for v in vals])
+    return bool(np.max(np.abs(np.diff(series))) <= tol * _scale(vals, key))
 
+
+def _scale(vals: Sequence[dict[str, float]], key: str) -> float:
+    """The scale ``key`` is compared on (see ``steady_state``), from the window's blocks."""
     def mean(k: str) -> float:
         return abs(float(np.mean([v[k] for v in vals[1:]])))
 
@@ -150,8 +164,58 @@ def _agree(vals: list[dict[str, float]], key: str, tol: float) -> bool:
         scale = max(*(mean(k) for k in NORMAL_KEYS), NORMAL_FLOOR * mean("shear_stress"))
     else:
         scale = mean(key)
-    scale = max(scale, 1e-300)
-    return bool(np.max(np.abs(np.diff(series))) <= tol * scale)
+    return max(scale, 1e-300)
+
+
+def transient_tail(steady: SteadyState, contraction: float) -> dict[str, float]:
+    """Distance of the window average from the limit still to come, key by key, when the
+    remaining transient decays by ``contraction`` (0 <= mu < 1) per block.
+
+    Block means then approach their limit geometrically, b_j = b + c mu^j, so each block is
+    |b_j - b_{j-1}| mu / (1 - mu) from it; the window average is the mean of that over its
+    blocks."""
+    mu = float(contraction)
+    means = steady.block_means
+    steps = list(zip(means[:-1], means[1:], strict=True))
+    return {k: mu / (1.0 - mu) * float(np.mean([abs(b[k] - a[k]) for a, b in steps]))
+            for k in SUMMARY_KEYS}
+
+
+def tail_within(steady: SteadyState, tail: dict[str, float], keys: str | Sequence[str],
+                tol: float) -> bool:
+    """Whether ``tail`` is within tol of the steady-state scale of every key in ``keys``."""
+    keys = (keys,) if isinstance(keys, str) else tuple(keys)
+    return all(tail[k] <= tol * _scale(steady.block_means, k) for k in keys)
+
+
+def phase_corrected(steady: SteadyState, slip: float, rates: np.ndarray, energy_rate: float
+                    ) -> SteadyState:
+    """``steady`` averaged over whole orbit periods: the window's lattice came back ``slip``
+    (time) after the orbit's own periods ended, so the integrals lose the last ``slip`` of it,
+    dQ -> dQ - slip dQ/dt and dV -> dV - slip dV/dt at the window's end (``rates``: d/dt of
+    ``QUADRATURES`` there), to first order in slip. The size of the correction is added to the
+    uncertainty (it bounds what the first order leaves out many times over)."""
+    a, b = steady.start, steady.end
+    dt = b.t - a.t
+    averages = _averages(dt - slip, b.q - a.q - slip * np.asarray(rates, float),
+                         b.energy - a.energy - slip * energy_rate)
+    unc = {k: steady.uncertainty[k] + abs(averages[k] - steady.averages[k])
+           for k in SUMMARY_KEYS}
+    return dataclasses.replace(steady, averages=averages, uncertainty=unc)
+
+
+def beat_window(steady: SteadyState, boundaries: list[Boundary]) -> SteadyState:
+    """``steady`` re-averaged over all ``boundaries`` with the smooth weights of
+    ``weighted_averages``: for an orbit whose own period is not a whole number of averaging
+    cycles the cycle averages beat (their phase on the orbit drifts), and whole-beat weighted
+    averages converge to the orbit's mean where a few cycles sample one phase. The uncertainty
+    adds the distance from the same average over the second half of the window."""
+    averages = weighted_averages(boundaries)
+    half = weighted_averages(boundaries[(len(boundaries) - 1) // 2:])
+    unc = {k: steady.uncertainty[k] + abs(averages[k] - half[k]) for k in SUMMARY_KEYS}
+    return dataclasses.replace(steady, averages=averages, uncertainty=unc,
+                               blocks=(len(boundaries) - 1) // steady.multiplicity,
+                               start=boundaries[0], end=boundaries[-1])
 
 
 def unsteady_averages(boundaries: list[Boundary]) -> tuple[dict[str, float], dict[str, float],

@@ -175,6 +175,13 @@ class RunConfig(_Section):
                                       description="flag runs whose eq. 17 residual exceeds this")
     max_wall_time_s: float | None = Field(default=None, gt=0.0,
                                           description="stop (steady: false) after this long")
+    symmetry_breaking: float = Field(
+        default=1e-6, gt=0.0, lt=0.01,
+        description="strain of the perturbation every steady orbit must survive: orbits with a "
+                    "Floquet multiplier above 1, or whose transient growth would carry this "
+                    "perturbation beyond 1% strain and that do not return after a kick of it, "
+                    "are left along their unstable direction (docs/accuracy.md, 'Steady means "
+                    "stable')")
 
     @field_validator("steady_keys")
     @classmethod

@@ -9,6 +9,7 @@ A controlled-stress run below the yield stress ends as soon as the lattice has c
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -18,16 +19,26 @@ import numpy as np
 
 from colloidkit import __version__
 from colloidkit import lattice as lat
-from colloidkit.analysis import SUMMARY_KEYS, Boundary, SteadyState, steady_state
+from colloidkit.analysis import (
+    SUMMARY_KEYS,
+    Boundary,
+    SteadyState,
+    beat_window,
+    phase_corrected,
+    steady_state,
+    tail_within,
+    transient_tail,
+)
 from colloidkit.config import Config, ConfigError
+from colloidkit.floquet import Multipliers, leading_deformation
 from colloidkit.integrators.base import all_finite
 from colloidkit.integrators.errors import IntegrationError
 from colloidkit.integrators.interpolate import hermite_interpolate
 from colloidkit.lattice_kernels import cell_volume, shortest_vector_length
 from colloidkit.noise import StrainNoise
+from colloidkit.orbit import OrbitWatch
 from colloidkit.registry import Registry, registry
 from colloidkit.simulation import NQ, Scene, relaxation_images, shear_viscosity
-from colloidkit.stability import unstable_direction
 from colloidkit.symmetry import SymmetryWatch, watched_entries
 
 #: Stored per accepted step in the time series.
@@ -41,6 +52,18 @@ REST_FRACTION = 1e-7
 #: many such kicks one run may take.
 SADDLE_KICK = 1e-4
 MAX_SADDLE_KICKS = 20
+#: Kicks off unstable orbits one run may take; each is a deformation (I + level dF) X, |dF| = 1,
+#: level = run.symmetry_breaking, along the orbit's unstable (or most amplified) direction.
+MAX_ORBIT_KICKS = 8
+#: The orbit's own period is rarely a whole number of averaging cycles exactly (the layers'
+#: breathing changes how much imposed strain one lattice period takes). A window whose phase on
+#: the orbit slips by less than MAX_SLIP cycles is corrected to whole orbit periods; beyond it
+#: the cycle averages beat, and BEATS whole beats are averaged with smooth weights instead.
+MAX_SLIP = 0.1
+BEATS = 4
+#: Strain a perturbation may grow to within a block before the linear picture of the orbit,
+#: and with it the orbit's claim to be an attractor, is in doubt.
+AMPLIFIED_LIMIT = 1e-2
 #: Relative step of the finite-difference Jacobian handed to implicit integrators.
 JAC_STEP = 1.5e-8
 #: The basis is LLL-reduced again once its summed squared lengths grow by this factor.
@@ -185,10 +208,13 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     if not all_finite(f):
         raise RunFailed("non-finite rates at the initial lattice", series.arrays())
     series.add(t, y, inst)
-    boundaries = [Boundary(0.0, y[9:].copy(), inst.energy)]
+    boundaries = [Boundary(0.0, y[9:].copy(), inst.energy, x0.copy())]
     images = (scene.relaxation_basis if scene.relaxation_basis is not None
               else relaxation_images(scene.constraint))
     watch = SymmetryWatch(watched_entries(images))
+    orbit = OrbitWatch(scene, images)
+    orbit.record(t, x0, inst.velocity_gradient)
+    verdict = _OrbitVerdict(rc.symmetry_breaking)
     rate_scale = abs(inst.shear_rate)
     lc = config.lattice
     noise = (StrainNoise(lc.noise, lc.noise_interval, images, lc.seed) if lc.noise > 0.0
@@ -220,6 +246,8 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     volume0, volume_drift = cell_volume(x0), 0.0
     reduce_above = LLL_GROWTH * float(y[:9] @ y[:9])
     saddles_left = MAX_SADDLE_KICKS
+    first = 0  # boundaries before this index precede the last kick off an unstable orbit
+    kick_time = None  # when to kick off the orbit judged unstable
     quiet_until = 0.0
     saddle_kicks: list[tuple[float, float]] = []
     steady = None
@@ -239,6 +267,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             volume_drift = max(volume_drift, _check_geometry(y[:9].reshape(3, 3), volume0,
                                                              config.hydrodynamics.kind))
             rate_scale = max(rate_scale, abs(inst.shear_rate))
+            orbit.record(t, y[:9].reshape(3, 3), inst.velocity_gradient)
             if rate_scale > 0.0:
                 watch.update(t, inst.velocity_gradient, rate_scale)
             if every and nsteps % every == 0:
@@ -247,20 +276,50 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             while y[9] >= next_strain:
                 tb = _strain_crossing(t_prev, y_prev, f_prev, t, y, f, next_strain)
                 yb = hermite_interpolate(t_prev, y_prev, f_prev, t, y, f, tb)
-                energy_b = scene.potential.energy(yb[:9].reshape(3, 3))
-                boundaries.append(Boundary(tb, yb[9:].copy(), energy_b))
+                xb = yb[:9].reshape(3, 3).copy()
+                boundaries.append(Boundary(tb, yb[9:].copy(), scene.potential.energy(xb), xb))
                 next_strain += period
                 new_cycle = True
             if new_cycle:
                 if progress is not None:
                     progress(len(boundaries) - 1, rc.max_cycles)
-                steady = steady_state(boundaries, rc.cycles, rc.steady_tol, steady_keys,
-                                      max_multiplicity=rc.max_period_cycles)
+                keep_from = max(min(first, len(boundaries) - 1),
+                                len(boundaries) - 2 - rc.max_period_cycles)
+                orbit.trim(boundaries[keep_from].t)
+
+                def closes(m: int) -> bool:
+                    a, b = boundaries[-1 - m], boundaries[-1]
+                    return orbit.closure(a.lattice, b.lattice)[0] <= rc.steady_tol
+
+                steady = None if kick_time is not None else steady_state(
+                    boundaries[first:], rc.cycles, rc.steady_tol, steady_keys,
+                    max_multiplicity=rc.max_period_cycles, closes=closes)
+                if steady is not None:
+                    steady = verdict.judge(orbit, boundaries, first, steady, steady_keys,
+                                           rc.steady_tol)
                 if steady is not None:
                     break
+                if verdict.unstable is not None and kick_time is None:
+                    if len(verdict.escapes) >= MAX_ORBIT_KICKS:
+                        stop_reason = "unstable_orbit"
+                        break
+                    kick_time = t + verdict.kick_delay
                 if len(boundaries) - 1 >= rc.max_cycles:
                     stop_reason = "max_cycles"
                     break
+            if kick_time is not None and t >= kick_time:
+                # leave the orbit where the perturbation grows (see _OrbitVerdict)
+                kick_time = None
+                y = y.copy()
+                y[:9] = ((np.eye(3) + rc.symmetry_breaking * verdict.unstable)
+                         @ y[:9].reshape(3, 3)).ravel()
+                first = len(boundaries) - 1 + min(verdict.quiet_cycles, rc.max_cycles // 4)
+                verdict.kicked(t, float(y[9]))
+                watch.reset()  # the departure that follows is the kick's, not round-off's
+                orbit.forget()
+                f, inst = evaluate(y)
+                stepper = integrator.stepper(rhs, t, y, math.inf, jac=jac)
+                continue
             intervals = 0 if noise is None else noise.due(float(y[9]))
             if intervals:
                 y = y.copy()
@@ -270,7 +329,8 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
                 if not stepper.jump(y, f):
                     stepper = integrator.restart(stepper, rhs, y, math.inf, jac=jac)
             if rest_rate is not None and abs(inst.shear_rate) < rest_rate and t >= quiet_until:
-                growth, way_out = unstable_direction(scene, y[:9].reshape(3, 3))
+                growth, way_out = orbit.rest(y[:9].reshape(3, 3))
+                verdict.rest_growth_rate = growth
                 if way_out is None or saddles_left == 0:
                     flowing = False
                     stop_reason = "at_rest" if way_out is None else "at_rest_on_saddle"
@@ -281,7 +341,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
                 # the kick needs ~ln(1/SADDLE_KICK) e-foldings to grow: do not look before that
                 quiet_until = t + 2.0 * math.log(1.0 / SADDLE_KICK) / growth
                 y = y.copy()
-                y[:9] += SADDLE_KICK * np.linalg.norm(y[:9]) * way_out.ravel()
+                y[:9] = ((np.eye(3) + SADDLE_KICK * way_out) @ y[:9].reshape(3, 3)).ravel()
                 watch.reset()  # the departure that follows is the kick's, not round-off's
                 f, inst = evaluate(y)
                 stepper = integrator.stepper(rhs, t, y, math.inf, jac=jac)
@@ -309,14 +369,125 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             series.arrays()) from exc
     if not every or nsteps % every != 0:
         series.add(t, y, inst)
-    summary = _summary(config, steady, boundaries, flowing, stop_reason, inst, t, y, period,
-                       watch.departure_times, volume_drift)
+    summary = _summary(config, steady, boundaries[first:], flowing, stop_reason, inst, t, y,
+                       period, watch.departure_times, volume_drift)
+    summary.update(verdict.summary(stop_reason, flowing))
     summary.update(wall_time_s=time.perf_counter() - wall0, rhs_evals=scene.evaluations,
                    steps=nsteps, saddle_escapes=[{"t": a, "growth_rate": b}
                                                  for a, b in saddle_kicks])
     summary["period_exact"] = period_exact
     summary["noise_kicks"] = 0 if noise is None else noise.kicks
     return RunResult(summary, series.arrays(), y[:9].reshape(3, 3).copy(), steady, boundaries)
+
+
+class _OrbitVerdict:
+    """Whether a steady window lies on a stable orbit (``judge``), the kicks off unstable ones,
+    and the stability keys of summary.json.
+
+    An orbit is accepted if its Floquet multipliers lie at or below the neutral band around 1
+    and either its transient growth within a block keeps a perturbation of the stated level
+    (``run.symmetry_breaking``) below AMPLIFIED_LIMIT, or it came back to the same averages
+    after a kick of that level along its most amplified direction. The multipliers of a
+    segment's orbit (the run since its last kick, at period m) are computed once and reused
+    while the window's remaining transient is waited out.
+    """
+
+    def __init__(self, level: float) -> None:
+        self.level = level
+        self._cache: dict[tuple[int, int], Multipliers] = {}
+        self.unstable: np.ndarray | None = None  # deformation to leave along, set by judge
+        self.quiet_cycles = 0  # cycles the departure needs before the next look
+        self.kick_delay = 0.0  # time after the block's end at which to kick
+        self.escapes: list[dict] = []
+        self.accepted: Multipliers | None = None
+        self.rest_growth_rate: float | None = None
+        self._probe: dict[str, float] | None = None  # averages of an orbit kicked to probe it
+        self._probing: dict[str, float] | None = None  # ... and of the one about to be
+        self.phase_drift: float | None = None  # orbit periods per cycle minus 1 (see judge)
+
+    def judge(self, orbit: OrbitWatch, boundaries: list[Boundary], first: int,
+              steady: SteadyState, keys: list[str], tol: float) -> SteadyState | None:
+        """``steady`` with the transient tail added to its uncertainty if its orbit is stable and
+        the tail within tol; None otherwise (``unstable`` then says whether to kick)."""
+        self.unstable = None
+        m = steady.multiplicity
+        key = (len(self.escapes), m)
+        if key not in self._cache:
+            a, b = boundaries[-1 - m], boundaries[-1]
+            self._cache[key] = orbit.block(a.t, a.lattice, b.t, b.lattice, m)
+        mult = self._cache[key]
+        if not mult.stable:
+            self._leave(orbit, mult, mult.vectors[:, 0], "floquet_multiplier", m * math.ceil(
+                math.log(AMPLIFIED_LIMIT / self.level) / math.log(mult.largest)), 0.0)
+            return None
+        if mult.amplification * self.level > AMPLIFIED_LIMIT and not self._returned(
+                steady, keys, tol):
+            self._probing = dict(steady.averages)
+            self._leave(orbit, mult, mult.amplified, "transient_growth", 0, mult.amplified_at)
+            return None
+        tail = transient_tail(steady, mult.contraction())
+        if not tail_within(steady, tail, keys, tol):
+            return None
+        a, b = boundaries[-1 - m], boundaries[-1]
+        shift = orbit.closure(a.lattice, b.lattice)[1]  # time per block
+        self.phase_drift = shift / (b.t - a.t)  # orbit periods per block, minus one
+        unc = {k: steady.uncertainty[k] + tail[k] for k in steady.uncertainty}
+        steady = dataclasses.replace(steady, uncertainty=unc)
+        slip = steady.blocks * abs(self.phase_drift)  # phase lost over the window, in blocks
+        if slip > MAX_SLIP / m:
+            # the cycle averages beat against the orbit's own period: average whole beats
+            need = m * math.ceil(BEATS / abs(self.phase_drift))
+            if len(boundaries) - 1 - first < need:
+                return None
+            steady = beat_window(steady, boundaries[-1 - need:])
+        elif shift != 0.0:
+            end = orbit.instant(steady.end.lattice)
+            steady = phase_corrected(steady, steady.blocks * shift, end.quadrature_rates(),
+                                     end.energy_rate)
+        self.accepted = mult
+        return steady
+
+    def _returned(self, steady: SteadyState, keys: list[str], tol: float) -> bool:
+        """Whether ``steady`` has the averages of the orbit last kicked to probe it."""
+        if self._probe is None:
+            return False
+        return all(abs(steady.averages[k] - self._probe[k]) <= tol * abs(self._probe[k])
+                   for k in keys)
+
+    def _leave(self, orbit: OrbitWatch, mult: Multipliers, vector: np.ndarray, why: str,
+               quiet: int, delay: float) -> None:
+        """Kick along ``vector`` ``delay`` after the block's end (the same phase of the orbit
+        as ``delay`` after its start), and look again ``quiet`` cycles later."""
+        self.unstable = leading_deformation(orbit.basis, vector)
+        self.quiet_cycles, self.kick_delay = quiet, delay
+        self._pending = (mult, why)
+
+    def kicked(self, t: float, strain: float) -> None:
+        (mult, why), self.unstable = self._pending, None
+        self._probe = self._probing if why == "transient_growth" else None
+        self.escapes.append({"t": t, "strain": strain, "reason": why,
+                             "multiplier": mult.largest, "amplification": mult.amplification,
+                             "cycles": mult.cycles})
+
+    def summary(self, stop_reason: str, flowing: bool) -> dict:
+        m = self.accepted
+        if not flowing:
+            stable = stop_reason == "at_rest"
+        elif stop_reason == "unstable_orbit":
+            stable = False
+        else:
+            stable = None if m is None else True
+        return {
+            "floquet_multipliers": None if m is None else [float(x) for x in m.moduli],
+            "floquet_error": None if m is None else m.error,
+            "orbit_growth_per_cycle": None if m is None else m.growth_per_cycle(),
+            "orbit_amplification": None if m is None else m.amplification,
+            "orbit_stable": stable,
+            "orbit_phase_drift": None if m is None else self.phase_drift,
+            "orbit_escapes": self.escapes,
+            "symmetry_breaking": self.level,
+            "rest_growth_rate": None if flowing else self.rest_growth_rate,
+        }
 
 
 def averaging_cycle(config: Config, reduced: np.ndarray) -> tuple[float, bool] | None:

@@ -108,6 +108,28 @@ def test_steppers_take_identical_steps_with_and_without_it(builtin_registry, ste
     assert fast.nfev == slow.nfev
 
 
+@pytest.mark.parametrize("hydrodynamics", ["far_field", "stokesian"])
+def test_compiled_stress_mode_rate_meets_the_imposed_stress(builtin_registry, hydrodynamics):
+    """The compiled state rate on its own (not against the components, which share its flow
+    kernel): in stress mode at a sheared, relaxing lattice its S12 rate is the imposed stress,
+    and its shear rate is the one at which a controlled-rate scene gives that stress."""
+    from colloidkit_builtin.hydrodynamics.fused import state_rate
+
+    tau = 0.05
+    scene, y = scene_for(builtin_registry, hydrodynamics={"kind": hydrodynamics},
+                         flow={"mode": "stress", "shear_stress": tau})
+    assert scene.compiled is not None
+    y = sheared(y, 0.3)
+    dy = state_rate(y, scene.compiled.args)
+    assert abs(dy[13] - tau) <= 1e-12 * tau  # QUADRATURES: strain = dy[9], S12 = dy[13]
+    rate_scene, _ = scene_for(builtin_registry, hydrodynamics={"kind": hydrodynamics},
+                              flow={"mode": "rate", "shear_rate": float(dy[9])})
+    assert rate_scene.compiled is not None
+    back = state_rate(y, rate_scene.compiled.args)
+    assert abs(back[13] - tau) <= 1e-12 * tau
+    np.testing.assert_allclose(back[:9], dy[:9], rtol=1e-12, atol=1e-15)
+
+
 def test_only_the_builtin_lattice_sum_and_ewald_pairs_compile(builtin_registry):
     assert scene_for(builtin_registry, hydrodynamics={"kind": "dilute"})[0].compiled is None
     from colloidkit_builtin.electrostatics.debye_huckel import DebyeHuckel

@@ -45,7 +45,13 @@ def test_velocity_gradient_conserves_volume_and_layers(base_config, builtin_regi
     assert g[1, 0] == g[1, 2] == 0.0 and g[0, 1] == pytest.approx(0.02)
 
 
-def test_controlled_stress_inverts_controlled_rate_exactly(base_config, builtin_registry):
+@pytest.mark.parametrize("hydrodynamics", ["dilute", "far_field", "stokesian"])
+def test_controlled_stress_inverts_controlled_rate_exactly(base_config, builtin_registry,
+                                                           hydrodynamics):
+    """At a distorted lattice (E^xF != 0, so the constraint relaxes and R_TE : relaxation
+    enters S12; it vanishes for dilute hydrodynamics alone) the stress-mode rate solve must
+    return the rate whose stress was imposed."""
+    base_config["hydrodynamics"] = {"kind": hydrodynamics}
     x = _distorted(seed=4)
     rate_scene = _scene(base_config, builtin_registry, mode="rate", shear_rate=0.013)
     tau = rate_scene.instant(x).stress[0, 1]

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from colloidkit.claims import ETA_INF, YIELD_STRESS
 from colloidkit.reference import paper_tables, table_ii_row
 from colloidkit.reproduce import (
     REDUCED_KEYS,
@@ -131,7 +132,14 @@ def test_quick_reproduction_writes_report_with_paper_values(quick_report):
     g0 = [r for n, r in names.items() if n.startswith("G0 ")]
     assert len(g0) == 19
     assert all(float(f"{r['computed']:.3g}") == pytest.approx(r["paper"]) for r in g0)
-    assert all(r["paper"] is not None for r in data["rows"] if r["name"].startswith("tau_sy"))
+    # quick mode bisects tau_sy with dilute hydrodynamics (rel_tol 5e-3, half-width 0.25%):
+    # CONVENTIONS.md's quasi-static values, and 3-19% below the paper's full-SD Table II.
+    # Measured: -0.14%, -0.12%, +0.01%; 0.934, 0.934, 0.907 of the paper.
+    for kind, quasi_static in (("bcc", 0.058537), ("fcc1", 0.027592), ("fcc2", 0.065904)):
+        row = names[f"tau_sy {kind} 0.33/2"]
+        assert abs(row["computed"] - quasi_static) <= (2.5e-3 + YIELD_STRESS.claimed) * quasi_static
+        assert row["paper"] == table_ii_row(kind, 0.33, 2.0)["tau_sy"]
+        assert 1 / 1.19 < row["computed"] / row["paper"] < 1 / 1.03
     # the quick versions of the new studies ran: fcc2 stresses, one extra row, Table V means
     assert "eta_inf fcc2 0.2/2" in names and "Table V mean τ_sy/G0" in names
     assert any(n.startswith("eta at") and n.endswith("fcc2 (stress)") for n in names)
@@ -148,8 +156,11 @@ def test_quick_reproduction_writes_report_with_paper_values(quick_report):
 def test_quick_reproduction_reads_the_physics(quick_report):
     out, _ = quick_report
     rows = {r["name"]: r for r in json.loads((out / "reproduce.json").read_text())["rows"]}
-    # high-shear viscosity of fcc2 (rate 1, full SD) within 3% of Table II's plateau
-    assert rows["eta_inf fcc2 0.33/2"]["rel_diff"] == pytest.approx(0.0, abs=0.03)
+    # high-shear viscosity of fcc2 (rate 1, full SD): README "within 2% of Table II"
+    # (measured -0.18%), recomputed here from the row's numbers
+    eta = rows["eta_inf fcc2 0.33/2"]
+    assert eta["paper"] == table_ii_row("fcc2", 0.33, 2.0)["eta_inf"]
+    assert abs(eta["computed"] - eta["paper"]) <= ETA_INF.bound * eta["paper"]
     # Table I at low shear: N1 > 0 for bcc, fcc1; N2 > 0 for bcc, < 0 for fcc1 (signs)
     assert rows["N1 low_shear bcc"]["computed"] > 0 and rows["N2 low_shear bcc"]["computed"] > 0
     assert rows["N1 low_shear fcc1"]["computed"] > 0 > rows["N2 low_shear fcc1"]["computed"]
@@ -157,8 +168,11 @@ def test_quick_reproduction_reads_the_physics(quick_report):
     assert rows["Fig. 11 dilute: anomaly present"]["computed"] == 0.0
     # Table I signs: N2 < 0 for fcc1 and fcc2 at high shear
     assert rows["N2 high_shear fcc2"]["computed"] < 0
-    # the stress-controlled fcc2 lattice flows above its yield stress, more thinly at 10 tau_sy
-    assert rows["stress curve fcc2: runs at rest or failed"]["computed"] == 0.0
+    # controlled stress, full SD: at 10 tau_sy fcc2 flows on the high-shear plateau, so its
+    # viscosity is Table II's eta_inf within the same claim (measured +1.5%, full run +1.2%)
+    eta10 = rows["eta at 10 tau_sy fcc2 (stress)"]
+    assert eta10["paper"] == table_ii_row("fcc2", 0.33, 2.0)["eta_inf"]
+    assert abs(eta10["computed"] - eta10["paper"]) <= ETA_INF.bound * eta10["paper"]
     figures = list((out / "fig4" / "figures").glob("*.png"))
     assert {p.stem for p in figures} >= {"rheology", "viscosity_parts"}
     assert "Fig. 12 fcc1 rate 0.001: max tau_el" in rows

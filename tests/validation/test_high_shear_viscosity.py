@@ -9,6 +9,7 @@ limit. The mean distortion of the lattice relaxes on the electrostatic time eta/
 
 import pytest
 
+from colloidkit.claims import ETA_INF
 from colloidkit.config import parse_config
 from colloidkit.reference import table_ii_row
 from colloidkit.runner import integrate
@@ -32,7 +33,9 @@ def test_high_shear_viscosity_matches_table_ii(base_config, builtin_registry, ki
     s = _run(base_config, builtin_registry, kind, phi, 10.0)
     assert s["steady"] and s["energy_balance_error"] < 1e-5
     assert abs(s["viscosity_electrostatic"]) < 0.01 * s["viscosity"]
-    assert s["viscosity"] == pytest.approx(table_ii_row(kind, phi, 2.0)["eta_inf"], rel=0.03)
+    # README: "within 2% of Table II" (docs/reproduction.md: -0.5% .. +1.6% on the plateaus)
+    assert s["viscosity"] == pytest.approx(table_ii_row(kind, phi, 2.0)["eta_inf"],
+                                           rel=ETA_INF.bound)
 
 
 @pytest.mark.parametrize("kind, phi, rate", MISSING)
@@ -40,7 +43,8 @@ def test_high_shear_viscosity_matches_table_ii(base_config, builtin_registry, ki
                    reason="near-contact passage at phi >= 0.40; see module doc")
 def test_high_shear_viscosity_dense_fcc2(base_config, builtin_registry, kind, phi, rate):
     s = _run(base_config, builtin_registry, kind, phi, rate)
-    assert s["viscosity"] == pytest.approx(table_ii_row(kind, phi, 2.0)["eta_inf"], rel=0.03)
+    assert s["viscosity"] == pytest.approx(table_ii_row(kind, phi, 2.0)["eta_inf"],
+                                           rel=ETA_INF.bound)
 
 
 def test_relaxed_fcc1_plateau_is_newtonian_and_3_percent_below_table_ii(base_config,

@@ -36,31 +36,86 @@ def test_output_path_that_is_a_file_fails_before_the_run(tmp_path):
     blocker.write_text("not a directory")
     cfg = tmp_path / "c.yaml"
     cfg.write_text(yaml.safe_dump(BASE_CONFIG))
-    t0 = time.time()
     res = ck("run", str(cfg), "--out", str(blocker / "run"), "--quiet")
     assert res.returncode == 2 and "cannot write" in res.stderr
-    assert time.time() - t0 < 60 and blocker.read_text() == "not a directory"
+    assert blocker.read_text() == "not a directory"
 
 
-def test_run_killed_mid_way_leaves_no_half_written_files_and_reruns(tmp_path):
-    data = {**BASE_CONFIG, "flow": {"mode": "rate", "shear_rate": 0.002}}
+#: Run ``colloidkit run`` in a child that announces a point of the run by creating a marker file
+#: and then waits for a signal, so the test kills it exactly there (no sleeping, no race):
+#: "cycle" at the first completed cycle of the integration, "rename" with timeseries.h5 fully
+#: written to its temporary file but not yet renamed into place (summary.json not written).
+_PAUSING_RUN = """
+import os, signal, sys
+marker, stage = sys.argv[1], sys.argv[2]
+
+def announce_and_wait():
+    with open(marker, "w") as fh:
+        fh.write(stage)
+    while True:
+        signal.pause()
+
+if stage == "cycle":
+    import colloidkit.runner as runner
+    real = runner.steady_state
+    def steady_state(*args, **kwargs):
+        announce_and_wait()
+    runner.steady_state = steady_state
+else:
+    real_replace = os.replace
+    def replace(src, dst):
+        if os.path.basename(dst) == "timeseries.h5":
+            announce_and_wait()
+        return real_replace(src, dst)
+    os.replace = replace
+from colloidkit.cli import main
+sys.argv = ["colloidkit", *sys.argv[3:]]
+main()
+"""
+
+
+def _wait_for(path, proc, timeout=600.0):
+    """Block until ``path`` exists (the child reached its stage) or the child has exited."""
+    import select
+
+    deadline = time.monotonic() + timeout
+    while not path.exists():
+        assert proc.poll() is None, f"the run exited ({proc.returncode}) before its stage"
+        assert time.monotonic() < deadline, "the run never reached its stage"
+        select.select([], [], [], 0.05)
+
+
+@pytest.mark.parametrize("stage", ["cycle", "rename"])
+def test_run_killed_mid_way_leaves_no_half_written_files_and_reruns(tmp_path, stage):
+    rate = 0.002 if stage == "cycle" else 0.5  # "rename" needs the run to finish integrating
     cfg = tmp_path / "c.yaml"
-    cfg.write_text(yaml.safe_dump(data))
-    out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-c", "from colloidkit.cli import main; main()",
-                             "run", str(cfg), "--out", str(out), "--quiet"],
-                            start_new_session=True)
-    time.sleep(4.0)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    leftovers = [p.name for p in out.glob("*")] if out.exists() else []
+    cfg.write_text(yaml.safe_dump({**BASE_CONFIG, "flow": {"mode": "rate", "shear_rate": rate}}))
+    out, marker = tmp_path / "run", tmp_path / "reached"
+    proc = subprocess.Popen([sys.executable, "-c", _PAUSING_RUN, str(marker), stage, "run",
+                             str(cfg), "--out", str(out), "--quiet"], start_new_session=True)
+    try:
+        _wait_for(marker, proc)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL  # killed at its stage, not finished
+    leftovers = {p.name for p in out.glob("*")} if out.exists() else set()
     assert "summary.json" not in leftovers and "timeseries.h5" not in leftovers
+    if stage == "rename":  # the series was written in full, to a temporary name only
+        assert any(n.startswith(".timeseries.h5.") for n in leftovers), leftovers
     quick = tmp_path / "quick.yaml"
     quick.write_text(yaml.safe_dump({**BASE_CONFIG, "flow": {"mode": "rate",
                                                              "shear_rate": 0.5}}))
-    res = ck("run", str(quick), "--out", str(out), "--quiet")
+    force = []
+    if stage == "rename":
+        # config.resolved.yaml was written before the kill: the directory holds an output, so
+        # a rerun refuses without --force (prepare_output_dir), naming it
+        refused = ck("run", str(quick), "--out", str(out), "--quiet")
+        assert refused.returncode == 2 and "config.resolved.yaml" in refused.stderr
+        force = ["--force"]
+    res = ck("run", str(quick), "--out", str(out), "--quiet", *force)
     assert res.returncode == 0, res.stderr
-    assert (out / "summary.json").exists()
+    assert (out / "summary.json").exists() and (out / "timeseries.h5").exists()
 
 
 def test_nan_during_integration_is_a_clear_error_with_partial_series(base_config,

@@ -2,11 +2,9 @@
 
 import csv
 import json
-import os
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
 import yaml
@@ -73,21 +71,46 @@ def test_sweep_writes_tidy_table_and_resumes_without_recomputing(tmp_path):
     assert stamps == {p: p.stat().st_mtime_ns for p in stamps}
 
 
+#: The sweep in a child process that SIGKILLs itself at the moment the second run's
+#: summary.json, written in full to its temporary name, would be renamed into place: exactly one
+#: run finished, one half-done, four not started, whatever the machine's speed. Chains run in
+#: this process (an executor that runs each at submission) so that the hook sees the writes.
+_KILLED_SWEEP = """
+import os, signal, sys
+from concurrent.futures import Executor, Future
+from colloidkit.sweep import run_sweep
+
+real_replace = os.replace
+finished = []
+
+def replace(src, dst):
+    if os.path.basename(dst) == "summary.json":
+        if finished:
+            os.kill(os.getpid(), signal.SIGKILL)
+        finished.append(dst)
+    return real_replace(src, dst)
+
+os.replace = replace
+
+class InProcess(Executor):
+    def submit(self, fn, *args, **kwargs):
+        future = Future()
+        future.set_result(fn(*args, **kwargs))
+        return future
+
+run_sweep(sys.argv[1], executor=InProcess(), progress=False)
+"""
+
+
 def test_sweep_killed_mid_way_resumes_losing_nothing(tmp_path):
     path = _sweep(tmp_path, {"flow.shear_rate": [0.3, 0.5, 0.8, 1.2, 2.0, 3.0]})
-    code = f"from colloidkit.sweep import run_sweep; run_sweep({str(path)!r}, workers=1)"
-    proc = subprocess.Popen([sys.executable, "-c", code], start_new_session=True)
+    proc = subprocess.run([sys.executable, "-c", _KILLED_SWEEP, str(path)], timeout=600)
+    assert proc.returncode == -signal.SIGKILL
     runs = tmp_path / "out" / "runs"
-    deadline = time.time() + 240
-    # kill after the first finished run, polling often: the points of this sweep finish ~50 ms
-    # apart, and waiting for two with 0.2-s polls let all six finish first on a fast machine
-    while time.time() < deadline and not list(runs.glob("*/summary.json")):
-        time.sleep(0.002)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
     done = {p: p.read_text() for p in runs.glob("*/summary.json")}
-    assert 1 <= len(done) < 6
-    assert not list(runs.glob("*/summary.json.*"))  # no half-written summaries left behind
+    assert len(done) == 1
+    # the second run's summary exists only under its temporary name
+    assert len(list(runs.glob("*/.summary.json.*.tmp"))) == 1
     _, results = run_sweep(path, workers=2, progress=False)
     assert len(results) == 6 and all(r["summary"]["steady"] for r in results)
     assert all(p.read_text() == text for p, text in done.items())  # finished runs untouched

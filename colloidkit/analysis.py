@@ -222,9 +222,11 @@ def unsteady_averages(boundaries: list[Boundary]) -> tuple[dict[str, float], dic
                                                              int]:
     """Weighted averages over the second half of a run that never met the steady criterion.
 
-    For quasi-periodic, chaotic or slowly drifting motion: ``weighted_averages`` over the second
-    half of the cycles; the one-sigma uncertainty is its difference from the same average over
-    the last quarter (which converges more slowly, so the estimate errs high).
+    For quasi-periodic, chaotic, intermittent or slowly drifting motion: ``weighted_averages``
+    over the second half of the cycles. The one-sigma uncertainty covers what the half showed:
+    the larger of its difference from the same average over the last quarter (which converges
+    more slowly, so the estimate errs high) and the standard error of the means of its four
+    quarters (the spread of bursts that the weighting cannot average away).
     Returns (averages, uncertainty, cycles averaged).
     """
     ncycles = len(boundaries) - 1
@@ -232,5 +234,32 @@ def unsteady_averages(boundaries: list[Boundary]) -> tuple[dict[str, float], dic
     quarter = boundaries[ncycles - max((ncycles - ncycles // 2) // 2, 1):]
     averages = weighted_averages(half)
     check = weighted_averages(quarter)
-    spread = {k: float(abs(averages[k] - check[k])) for k in SUMMARY_KEYS}
+    parts = _quarter_means(half)
+    spread = {}
+    for k in SUMMARY_KEYS:
+        sigma = float(np.std([p[k] for p in parts], ddof=1) / 2.0) if len(parts) == 4 else 0.0
+        spread[k] = max(float(abs(averages[k] - check[k])), sigma)
     return averages, spread, len(half) - 1
+
+
+def _quarter_means(boundaries: list[Boundary]) -> list[dict[str, float]]:
+    """Window averages over four equal runs of cycles (none if fewer than four cycles)."""
+    n = len(boundaries) - 1
+    if n < 4:
+        return []
+    cut = [round(i * n / 4) for i in range(5)]
+    return [window_averages(boundaries[a], boundaries[b]) for a, b in zip(cut, cut[1:],
+                                                                          strict=False)]
+
+
+def regime(boundaries: list[Boundary], key: str) -> str:
+    """What a run that never became steady did in its second half: ``drifting`` if the means
+    of its quarters of ``key`` change monotonically by more than their scatter, else
+    ``irregular`` (intermittent, chaotic or quasi-periodic with a period beyond the search)."""
+    parts = [p[key] for p in _quarter_means(boundaries[(len(boundaries) - 1) // 2:])]
+    if len(parts) < 4:
+        return "irregular"
+    steps = np.diff(parts)
+    monotonic = bool(np.all(steps > 0) or np.all(steps < 0))
+    return "drifting" if monotonic and abs(parts[-1] - parts[0]) > 2 * np.std(steps) else \
+        "irregular"

@@ -177,11 +177,11 @@ class RunConfig(_Section):
                                           description="stop (steady: false) after this long")
     symmetry_breaking: float = Field(
         default=1e-6, gt=0.0, lt=0.01,
-        description="strain of the perturbation every steady orbit must survive: orbits with a "
-                    "Floquet multiplier above 1, or whose transient growth would carry this "
-                    "perturbation beyond 1% strain and that do not return after a kick of it, "
-                    "are left along their unstable direction (docs/accuracy.md, 'Steady means "
-                    "stable')")
+        description="strain of the perturbation every steady orbit must survive: an orbit with "
+                    "a Floquet multiplier above 1 is left by a kick of this size along its "
+                    "unstable direction; one whose transient growth would carry it beyond 1% "
+                    "strain is averaged under persistent noise of this level instead "
+                    "(docs/accuracy.md, 'Steady means stable')")
 
     @field_validator("steady_keys")
     @classmethod

@@ -33,8 +33,8 @@ from scipy.linalg import expm
 FD_STEP = 1e-6
 #: Singular values below this (relative) end the span: the basis of W is complete.
 SPAN_TOL = 1e-10
-#: A multiplier counts as neutral (neither growing nor decaying) within this of 1, or within
-#: STABILITY_ERRORS times the stated error, whichever is larger.
+#: A multiplier counts as neutral (neither growing nor decaying) within this of 1 per cycle of
+#: its block, or within STABILITY_ERRORS times the stated error, whichever is larger.
 STABILITY_TOL = 1e-3
 STABILITY_ERRORS = 3.0
 
@@ -175,8 +175,12 @@ class Multipliers:
 
     @property
     def band(self) -> float:
-        """Half-width of the neutral band around 1 (STABILITY_TOL, STABILITY_ERRORS * error)."""
-        return max(STABILITY_TOL, STABILITY_ERRORS * self.error)
+        """Half-width of the neutral band around 1: STABILITY_TOL per cycle of the block, or
+        STABILITY_ERRORS times the stated error, whichever is larger. A mode inside it grows or
+        decays by less than e over 1 / STABILITY_TOL cycles: neutral on any run's time scale
+        (at high rates, where the electrostatic relaxation per cycle vanishes, the lateral
+        modes approach 1 this way)."""
+        return max(STABILITY_TOL * self.cycles, STABILITY_ERRORS * self.error)
 
     @property
     def stable(self) -> bool:
@@ -189,10 +193,12 @@ class Multipliers:
         whether the orbit is stable."""
         return abs(self.largest - 1.0) > self.band
 
-    def contraction(self) -> float:
-        """The largest multiplier below the neutral band (0 if none): how fast a transient on
-        the orbit decays, per block."""
-        return max((float(mu) for mu in self.moduli if mu < 1.0 - self.band), default=0.0)
+    def contraction(self, blocks: int) -> float:
+        """The largest multiplier that halves a transient within ``blocks`` blocks (0 if none):
+        how fast a transient the averaging window can see decays, per block. Slower modes
+        change a window's blocks too little to be told from the orbit; a drift in them shows
+        in ``steady_state``'s distance from the block before the window instead."""
+        return max((float(mu) for mu in self.moduli if mu ** blocks < 0.5), default=0.0)
 
     def growth_per_cycle(self) -> float | None:
         """ln |mu_max| / m: e-folds per lattice cycle of the least stable mode (< 0: decays)."""

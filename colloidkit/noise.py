@@ -32,11 +32,13 @@ def strain_kick(lattice: np.ndarray, images: np.ndarray, size: float,
 class StrainNoise:
     """Kicks due at strains ``interval``, 2 ``interval``, ... with rms level * sqrt(strain)."""
 
-    def __init__(self, level: float, interval: float, images: np.ndarray, seed: int) -> None:
+    def __init__(self, level: float, interval: float, images: np.ndarray, seed: int,
+                 start: float = 0.0) -> None:
+        """Noise from strain ``start`` on (the intervals before it are not kicked)."""
         self.level, self.interval = float(level), float(interval)
         self._images = np.asarray(images, dtype=float)
         self._rng = np.random.default_rng(np.random.SeedSequence([seed, 1]))
-        self._passed = 0  # whole intervals of strain accounted for by kicks so far
+        self._passed = math.floor(start / self.interval)  # whole intervals accounted for
         self.kicks = 0
 
     def due(self, strain: float) -> int:

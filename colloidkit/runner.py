@@ -25,6 +25,7 @@ from colloidkit.analysis import (
     SteadyState,
     beat_window,
     phase_corrected,
+    regime,
     steady_state,
     tail_within,
     transient_tail,
@@ -299,6 +300,13 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
                                            rc.steady_tol)
                 if steady is not None:
                     break
+                if verdict.noise_wanted:
+                    noise = StrainNoise(rc.symmetry_breaking, lc.noise_interval, images, lc.seed,
+                                        start=float(y[9]))
+                    verdict.noise_started(t, float(y[9]))
+                    first = len(boundaries) - 1
+                    watch.reset()
+                    orbit.forget()
                 if verdict.unstable is not None and kick_time is None:
                     if len(verdict.escapes) >= MAX_ORBIT_KICKS:
                         stop_reason = "unstable_orbit"
@@ -369,9 +377,11 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             series.arrays()) from exc
     if not every or nsteps % every != 0:
         series.add(t, y, inst)
-    summary = _summary(config, steady, boundaries[first:], flowing, stop_reason, inst, t, y,
-                       period, watch.departure_times, volume_drift)
+    summary = _summary(config, steady, boundaries[min(first, len(boundaries) - 1):], flowing,
+                       stop_reason, inst, t, y, period, watch.departure_times, volume_drift,
+                       len(boundaries) - 1)
     summary.update(verdict.summary(stop_reason, flowing))
+    summary["flags"].extend(verdict.flags())
     summary.update(wall_time_s=time.perf_counter() - wall0, rhs_evals=scene.evaluations,
                    steps=nsteps, saddle_escapes=[{"t": a, "growth_rate": b}
                                                  for a, b in saddle_kicks])
@@ -385,11 +395,14 @@ class _OrbitVerdict:
     and the stability keys of summary.json.
 
     An orbit is accepted if its Floquet multipliers lie at or below the neutral band around 1
-    and either its transient growth within a block keeps a perturbation of the stated level
-    (``run.symmetry_breaking``) below AMPLIFIED_LIMIT, or it came back to the same averages
-    after a kick of that level along its most amplified direction. The multipliers of a
-    segment's orbit (the run since its last kick, at period m) are computed once and reused
-    while the window's remaining transient is waited out.
+    and its transient growth between any two phases of a block keeps a perturbation of the
+    stated level (``run.symmetry_breaking``) below AMPLIFIED_LIMIT. An orbit with a multiplier
+    above the band is left by a kick of that level along its unstable Floquet vector. An orbit
+    that is linearly stable but amplifies the level beyond the limit (fcc2's centre line below
+    its stress maximum: ~1e9 within 2% of a cycle) has a basin no real crystal stays in; the
+    run then continues under persistent noise of that level (``colloidkit.noise``) and averages
+    what the noise makes of it. The multipliers of a segment's orbit (the run since its last
+    kick, at period m) are computed once and reused while the window's transient is waited out.
     """
 
     def __init__(self, level: float) -> None:
@@ -401,8 +414,8 @@ class _OrbitVerdict:
         self.escapes: list[dict] = []
         self.accepted: Multipliers | None = None
         self.rest_growth_rate: float | None = None
-        self._probe: dict[str, float] | None = None  # averages of an orbit kicked to probe it
-        self._probing: dict[str, float] | None = None  # ... and of the one about to be
+        self.noise_from: float | None = None  # strain at which persistent noise was switched on
+        self.noise_wanted = False  # set by judge: switch persistent noise on now
         self.phase_drift: float | None = None  # orbit periods per cycle minus 1 (see judge)
 
     def judge(self, orbit: OrbitWatch, boundaries: list[Boundary], first: int,
@@ -420,12 +433,13 @@ class _OrbitVerdict:
             self._leave(orbit, mult, mult.vectors[:, 0], "floquet_multiplier", m * math.ceil(
                 math.log(AMPLIFIED_LIMIT / self.level) / math.log(mult.largest)), 0.0)
             return None
-        if mult.amplification * self.level > AMPLIFIED_LIMIT and not self._returned(
-                steady, keys, tol):
-            self._probing = dict(steady.averages)
-            self._leave(orbit, mult, mult.amplified, "transient_growth", 0, mult.amplified_at)
+        if mult.amplification * self.level > AMPLIFIED_LIMIT and self.noise_from is None:
+            # the deterministic orbit survives only perturbations below ~1/amplification: what a
+            # crystal with any persistent disorder does is the run under noise of the level
+            self.noise_wanted = True
+            self._pending = (mult, "transient_growth")
             return None
-        tail = transient_tail(steady, mult.contraction())
+        tail = transient_tail(steady, mult.contraction(steady.blocks))
         if not tail_within(steady, tail, keys, tol):
             return None
         a, b = boundaries[-1 - m], boundaries[-1]
@@ -447,13 +461,6 @@ class _OrbitVerdict:
         self.accepted = mult
         return steady
 
-    def _returned(self, steady: SteadyState, keys: list[str], tol: float) -> bool:
-        """Whether ``steady`` has the averages of the orbit last kicked to probe it."""
-        if self._probe is None:
-            return False
-        return all(abs(steady.averages[k] - self._probe[k]) <= tol * abs(self._probe[k])
-                   for k in keys)
-
     def _leave(self, orbit: OrbitWatch, mult: Multipliers, vector: np.ndarray, why: str,
                quiet: int, delay: float) -> None:
         """Kick along ``vector`` ``delay`` after the block's end (the same phase of the orbit
@@ -462,12 +469,30 @@ class _OrbitVerdict:
         self.quiet_cycles, self.kick_delay = quiet, delay
         self._pending = (mult, why)
 
-    def kicked(self, t: float, strain: float) -> None:
-        (mult, why), self.unstable = self._pending, None
-        self._probe = self._probing if why == "transient_growth" else None
-        self.escapes.append({"t": t, "strain": strain, "reason": why,
+    def noise_started(self, t: float, strain: float) -> None:
+        (mult, why), self.noise_wanted, self.noise_from = self._pending, False, strain
+        self.escapes.append({"t": t, "strain": strain, "reason": why, "action": "noise",
                              "multiplier": mult.largest, "amplification": mult.amplification,
                              "cycles": mult.cycles})
+
+    def kicked(self, t: float, strain: float) -> None:
+        (mult, why), self.unstable = self._pending, None
+        self.escapes.append({"t": t, "strain": strain, "reason": why, "action": "kick",
+                             "multiplier": mult.largest, "amplification": mult.amplification,
+                             "cycles": mult.cycles})
+
+    def flags(self) -> list[str]:
+        """Warnings about the orbit the averages are on."""
+        out = []
+        if self.noise_from is not None:
+            mult = next(e for e in self.escapes if e["action"] == "noise")
+            out.append(
+                f"the symmetric orbit amplifies perturbations by {mult['amplification']:.2g} "
+                f"within a cycle; averaged from strain {self.noise_from:.4g} on under persistent "
+                f"noise of level {self.level:g} (run.symmetry_breaking), on which the averages "
+                "depend: sweep run.symmetry_breaking for their band (docs/accuracy.md, 'Steady "
+                "means stable')")
+        return out
 
     def summary(self, stop_reason: str, flowing: bool) -> dict:
         m = self.accepted
@@ -486,6 +511,7 @@ class _OrbitVerdict:
             "orbit_phase_drift": None if m is None else self.phase_drift,
             "orbit_escapes": self.escapes,
             "symmetry_breaking": self.level,
+            "noise_from_strain": self.noise_from,
             "rest_growth_rate": None if flowing else self.rest_growth_rate,
         }
 
@@ -517,7 +543,8 @@ def _check_geometry(x: np.ndarray, volume0: float, hydrodynamics: str) -> float:
 
 def _summary(config: Config, steady: SteadyState | None, boundaries: list[Boundary],
              flowing: bool, stop_reason: str, inst, t: float, y: np.ndarray,
-             period: float, departures: list[float], volume_drift: float) -> dict:
+             period: float, departures: list[float], volume_drift: float,
+             cycles_run: int) -> dict:
     rc = config.run
     out: dict = {}
     window_start = None  # start time of the averaged cycles
@@ -556,7 +583,8 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
                      f"{rc.energy_balance_tol:g}: eq. 17 holds exactly along the model's flow, "
                      "so this is integration error; tighten integrator.rtol and atol")
     if stop_reason in ("max_cycles", "max_wall_time"):
-        flags.append(f"not steady: stopped at {stop_reason} after {len(boundaries) - 1} cycles")
+        flags.append(f"not steady: stopped at {stop_reason} after {cycles_run} cycles "
+                     f"(averaged: the last {out['cycles']}; 'cycles' in the summary)")
     seeded = 0 if window_start is None else sum(1 for d in departures if d >= window_start)
     if seeded:
         flags.append(
@@ -570,6 +598,15 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
             f"the cell volume changed by up to {volume_drift:.2g} during the run (every flow "
             "here conserves it): the averages belong to a phi off by as much; tighten "
             "integrator.rtol and atol")
+    if not flowing:
+        out["regime"] = "at_rest"
+    elif steady is not None:
+        out["regime"] = "periodic" if steady.multiplicity == 1 else "modulated"
+    elif stop_reason == "unstable_orbit":
+        out["regime"] = "unstable_orbit"
+    else:
+        out["regime"] = regime(boundaries, "shear_stress" if config.flow.mode == "rate"
+                               else "shear_rate")
     out.update(
         steady=steady is not None or not flowing,
         flowing=flowing,

@@ -207,7 +207,7 @@ def reproduce(quick: bool, out_dir: str | None, workers: int | None) -> None:
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="local processes (default: one per core)")
 def beyond(quick: bool, out_dir: str | None, workers: int | None) -> None:
-    """Orientation map, polycrystal bounds and stress hysteresis beyond the paper (issue 7)."""
+    """Orientation map, polycrystal bounds and stress hysteresis beyond the paper."""
     from colloidkit.beyond import beyond as run_beyond
 
     out = Path(out_dir or ("runs/beyond-quick" if quick else "runs/beyond"))

@@ -90,47 +90,52 @@ def monodromy(times: np.ndarray, mats: np.ndarray, flows: np.ndarray | None = No
               starts: int = 64) -> tuple[np.ndarray, float, np.ndarray, int]:
     """(M, amplification, direction, start): the ordered product of exp(h_i (A_i + A_{i+1}) / 2)
     over samples (t_i, A_i), t increasing, and the largest growth of a perturbation across the
-    flow between any two samples, max_{s<i} ||P_i M(t_i, t_s) Q_s|| (Q_s: the directions normal
+    flow between any two samples, max_{s<i} |P_i M(t_i, t_s) Q_s| (Q_s: the directions normal
     to the flow at t_s, P_i the projection normal to it at t_i; ``flows``: coordinates of G at
-    each sample; without them all directions), over ``starts`` evenly spread start samples s.
-    A perturbation may decay for most of a cycle and grow by orders of magnitude in a short
-    part of it (passing a particle head-on): the growth from the block start alone hides that.
+    each sample; without them all directions), over ``starts`` evenly spread start samples s;
+    |.| is the Frobenius norm (at most sqrt(n) times the largest singular value). A
+    perturbation may decay for most of a cycle and grow by orders of magnitude in a short part
+    of it (passing a particle head-on): the growth from the block start alone hides that.
     ``direction`` (coordinates) is the perturbation at sample ``start`` that grows most."""
     h = np.diff(np.asarray(times, float))
     steps = expm(0.5 * (mats[1:] + mats[:-1]) * h[:, None, None])
     n = mats.shape[1]
-
-    def normal(i: int) -> np.ndarray:
-        return _normal_complement(None if flows is None else flows[i], n)
-
+    normals = (normal_complements(flows) if flows is not None
+               else np.broadcast_to(np.eye(n), (len(mats), n, n)))
     out = np.eye(n)
-    first = set(range(0, len(steps), max(1, len(steps) // starts)))
+    first = range(0, len(steps), max(1, len(steps) // starts))
     active: list[int] = []
-    props = np.empty((0, *normal(0).shape))
-    amplification, most, where = 0.0, normal(0)[:, 0], 0
+    props = np.empty((0, *normals.shape[1:]))
+    amplification, best, where = 0.0, normals[0], 0
     for i, s in enumerate(steps):
         out = s @ out
         if i in first:
             active.append(i)
-            props = np.concatenate([props, normal(i)[None]])
+            props = np.concatenate([props, normals[i][None]])
         props = s @ props
-        p = normal(i + 1)
-        grown = np.einsum("ji,sjk->sik", p, props)
-        norms = np.linalg.norm(grown, 2, axis=(1, 2))
+        grown = np.einsum("ji,sjk->sik", normals[i + 1], props)
+        norms = np.sqrt(np.einsum("sij,sij->s", grown, grown))
         j = int(np.argmax(norms))
         if norms[j] > amplification:
-            amplification, where = float(norms[j]), active[j]
-            _, _, vt = np.linalg.svd(grown[j])
-            most = normal(where) @ vt[0]
-    return out, amplification, most, where
+            amplification, best, where = float(norms[j]), grown[j], active[j]
+    _, _, vt = np.linalg.svd(best)
+    return out, amplification, normals[where] @ vt[0], where
 
 
-def _normal_complement(flow: np.ndarray | None, n: int) -> np.ndarray:
-    """Orthonormal columns spanning the directions normal to ``flow`` (all if None or 0)."""
-    if flow is None or not np.any(flow):
-        return np.eye(n)
-    q, _ = np.linalg.qr(np.column_stack([flow, np.eye(n)]))
-    return q[:, 1:n]
+def normal_complements(flows: np.ndarray) -> np.ndarray:
+    """(k, n, n - 1): for each row g of ``flows`` (k, n), orthonormal columns spanning the
+    directions normal to g (columns 2..n of the Householder reflection taking g/|g| to e1;
+    all but the first unit vectors where g = 0)."""
+    g = np.asarray(flows, float)
+    k, n = g.shape
+    norm = np.linalg.norm(g, axis=1)
+    unit = np.divide(g, norm[:, None], out=np.zeros_like(g), where=norm[:, None] > 0)
+    u = unit.copy()
+    u[:, 0] -= 1.0
+    un = np.linalg.norm(u, axis=1)
+    u = np.divide(u, un[:, None], out=np.zeros_like(u), where=un[:, None] > 1e-12)
+    house = np.eye(n)[None] - 2.0 * u[:, :, None] * u[:, None, :]
+    return house[:, :, 1:]
 
 
 def closure(basis: np.ndarray, start: np.ndarray, end: np.ndarray, flow: np.ndarray
@@ -148,7 +153,7 @@ def closure(basis: np.ndarray, start: np.ndarray, end: np.ndarray, flow: np.ndar
     df = end @ np.linalg.inv(start @ u) - np.eye(3)
     c = coordinates(basis, df)
     rest = df - np.einsum("k,kij->ij", c, basis)  # outside the free motions
-    q = _normal_complement(flow, len(basis))
+    q = normal_complements(np.asarray(flow, float)[None])[0]
     shift = float(c @ flow / (flow @ flow)) if np.any(flow) else 0.0
     return float(np.hypot(np.linalg.norm(q.T @ c), np.linalg.norm(rest))), shift
 

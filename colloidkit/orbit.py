@@ -4,13 +4,16 @@ of a block of cycles computed from them (``colloidkit.floquet``).
 The tangent operator is sampled at the block's two boundary states and at every ``stride``-th
 accepted step in between: the integrator's steps already resolve the orbit's fast parts (slips,
 passages over particles). Sampling starts at the first of ``STRIDES`` and halves the stride
-(reusing every sample taken) while the stated error exceeds ``MAX_ERROR`` or the largest
-multiplier lies within the neutral band around 1 (``Multipliers.decisive``), so a clearly
-stable or unstable orbit costs few samples and a marginal one gets the accuracy it needs.
+(reusing every sample taken) until the stated error is within ``MAX_ERROR`` and the largest
+multiplier lies outside the neutral band around 1 (``Multipliers.decisive``), so a clearly
+stable or unstable orbit costs few samples and a marginal one gets the accuracy it needs. The
+stated error is the larger of the flow direction's defect and the change of the multipliers
+from the sampling with half the samples.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from bisect import bisect_left, bisect_right
 
 import numpy as np
@@ -21,7 +24,7 @@ from colloidkit.floquet import Multipliers
 #: Strides tried in turn (every k-th accepted step sampled).
 STRIDES = (8, 4, 2, 1)
 #: Stated error of the multipliers above which the stride is halved.
-MAX_ERROR = 0.05
+MAX_ERROR = 0.1
 #: Rest-state growth rates below this fraction of the largest |eigenvalue| are neutral.
 NEUTRAL_FRACTION = 1e-6
 
@@ -87,10 +90,15 @@ class OrbitWatch:
             return floquet.multipliers(m, flows[0], flows[-1], cycles, amplification, most,
                                        times[where] - t0)
 
+        coarse = None
         for stride in STRIDES:
             result = sampled(stride)
-            if result.error <= MAX_ERROR and result.decisive:
+            if coarse is not None:  # the change from half the samples bounds the error too
+                change = float(np.max(np.abs(result.moduli - coarse.moduli), initial=0.0))
+                result = dataclasses.replace(result, error=max(result.error, change))
+            if coarse is not None and result.error <= MAX_ERROR and result.decisive:
                 break
+            coarse = result
         return result
 
     def rest(self, lattice: np.ndarray) -> tuple[float, np.ndarray | None]:

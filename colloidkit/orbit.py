@@ -1,14 +1,13 @@
 """The run's stability monitor: accepted steps of the recent cycles, and the Floquet multipliers
 of a block of cycles computed from them (``colloidkit.floquet``).
 
-The tangent operator is sampled at the block's two boundary states and at every ``stride``-th
-accepted step in between: the integrator's steps already resolve the orbit's fast parts (slips,
-passages over particles). Sampling starts at the first of ``STRIDES`` and halves the stride
-(reusing every sample taken) until the stated error is within ``MAX_ERROR`` and the largest
-multiplier lies outside the neutral band around 1 (``Multipliers.decisive``), so a clearly
-stable or unstable orbit costs few samples and a marginal one gets the accuracy it needs. The
-stated error is the larger of the flow direction's defect and the change of the multipliers
-from the sampling with half the samples.
+The tangent operator is sampled at the block's two boundary states and at its accepted steps,
+subsampled or subdivided (``OrbitWatch.block``): the integrator's steps resolve the orbit's
+fast parts (slips, passages over particles), but on a smooth symmetric path they can be far
+longer than the time in which a perturbation grows, so steps are cut into parts as needed. The
+sampling doubles until two levels agree within ``MAX_ERROR`` and the largest multiplier lies
+outside the neutral band around 1 (``Multipliers.decisive``). The stated error is the larger of
+the flow direction's defect and the change of the multipliers from the level before.
 """
 
 from __future__ import annotations
@@ -21,9 +20,12 @@ import numpy as np
 from colloidkit import floquet
 from colloidkit.floquet import Multipliers
 
-#: Strides tried in turn (every k-th accepted step sampled).
-STRIDES = (8, 4, 2, 1)
-#: Stated error of the multipliers above which the stride is halved.
+#: Fewest samples per cycle of the first level tried, the finest level (each step cut into
+#: 2^MAX_LEVEL parts) and the finest division of a step.
+MIN_SAMPLES = 8
+MAX_LEVEL = 3
+MAX_PARTS = 2 ** MAX_LEVEL
+#: Stated error of the multipliers above which the sampling is refined.
 MAX_ERROR = 0.1
 #: Rest-state growth rates below this fraction of the largest |eigenvalue| are neutral.
 NEUTRAL_FRACTION = 1e-6
@@ -72,32 +74,58 @@ class OrbitWatch:
 
     def block(self, t0: float, x0: np.ndarray, t1: float, x1: np.ndarray, cycles: int
               ) -> Multipliers:
-        """Multipliers of the map from boundary (t0, x0) to boundary (t1, x1), m = ``cycles``."""
-        lo, hi = bisect_right(self._t, t0), bisect_left(self._t, t1)
-        g0, g1 = self._gradient(x0), self._gradient(x1)
-        ends = (self._tangent(x0, g0), self._tangent(x1, g1))
-        inner: dict[int, np.ndarray] = {}
+        """Multipliers of the map from boundary (t0, x0) to boundary (t1, x1), m = ``cycles``.
 
-        def sampled(stride: int) -> Multipliers:
-            idx = list(range(lo, hi, stride))
-            for i in idx:
-                if i not in inner:
-                    inner[i] = self._tangent(self._x[i], self._g[i])
-            times = np.array([t0, *(self._t[i] for i in idx), t1])
-            mats = np.array([ends[0], *(inner[i] for i in idx), ends[1]])
-            flows = np.array([self._coords(g) for g in (g0, *(self._g[i] for i in idx), g1)])
-            m, amplification, most, where = floquet.monodromy(times, mats, flows)
-            return floquet.multipliers(m, flows[0], flows[-1], cycles, amplification, most,
+        Samples are the block's accepted steps at a level L: every 2^-L-th step for L < 0, and
+        each step cut into 2^L parts (states by cubic Hermite interpolation) for L > 0. The
+        first level has at least MIN_SAMPLES per cycle; levels double until two in a row agree
+        within MAX_ERROR and the verdict is decisive (or MAX_LEVEL)."""
+        lo, hi = bisect_right(self._t, t0), bisect_left(self._t, t1)
+        pts_t = [t0, *self._t[lo:hi], t1]
+        pts_x = [np.asarray(x0, float), *self._x[lo:hi], np.asarray(x1, float)]
+        pts_g = [self._gradient(x0), *self._g[lo:hi], self._gradient(x1)]
+        intervals = len(pts_t) - 1
+        cache: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray]] = {}
+
+        def sample(i: int, j: int, parts: int) -> tuple[np.ndarray, np.ndarray]:
+            """(A, flow coordinates) at the j-th of ``parts`` points of interval i."""
+            key = (i, j * (MAX_PARTS // parts), MAX_PARTS)
+            if key not in cache:
+                if j == 0:
+                    x, g = pts_x[i], pts_g[i]
+                else:
+                    x = _hermite(pts_t[i], pts_x[i], pts_g[i], pts_t[i + 1], pts_x[i + 1],
+                                 pts_g[i + 1], j / parts)
+                    g = self._gradient(x)
+                cache[key] = (self._tangent(x, g), self._coords(g))
+            return cache[key]
+
+        def sampled(level: int) -> Multipliers:
+            if level <= 0:
+                stride = 2 ** -level
+                nodes = [(i, 0, 1) for i in range(0, intervals, stride)]
+            else:
+                parts = 2 ** level
+                nodes = [(i, j, parts) for i in range(intervals) for j in range(parts)]
+            times = [pts_t[i] + j / n * (pts_t[i + 1] - pts_t[i]) for i, j, n in nodes]
+            got = [sample(*node) for node in nodes] + [sample(intervals, 0, 1)]  # + block end
+            times.append(t1)
+            m, amplification, most, where = floquet.monodromy(
+                np.array(times), np.array([a for a, _ in got]), np.array([f for _, f in got]))
+            return floquet.multipliers(m, got[0][1], got[-1][1], cycles, amplification, most,
                                        times[where] - t0)
 
+        first = -3
+        while first < MAX_LEVEL and intervals * 2.0 ** first < MIN_SAMPLES * cycles:
+            first += 1
         coarse = None
-        for stride in STRIDES:
-            result = sampled(stride)
+        for level in range(first, MAX_LEVEL + 1):
+            result = sampled(level)
             if coarse is not None:  # the change from half the samples bounds the error too
                 change = float(np.max(np.abs(result.moduli - coarse.moduli), initial=0.0))
                 result = dataclasses.replace(result, error=max(result.error, change))
-            if coarse is not None and result.error <= MAX_ERROR and result.decisive:
-                break
+                if result.error <= MAX_ERROR and result.decisive:
+                    break
             coarse = result
         return result
 
@@ -111,3 +139,17 @@ class OrbitWatch:
         if growth <= NEUTRAL_FRACTION * scale:
             return growth, None
         return growth, floquet.leading_deformation(self.basis, vector)
+
+
+def _hermite(t0: float, x0: np.ndarray, g0: np.ndarray, t1: float, x1: np.ndarray,
+             g1: np.ndarray, s: float) -> np.ndarray:
+    """The lattice at fraction s of the step from (t0, x0) to (t1, x1) by cubic Hermite
+    interpolation with dX/dt = G X, x1 first brought into x0's basis (a reduction may lie
+    between them: x1 = x0' U with U the unimodular matrix nearest x0^-1 x1)."""
+    u = np.rint(np.linalg.solve(x0, x1))
+    x1 = x1 @ np.linalg.inv(u)
+    h = t1 - t0
+    d0, d1 = g0 @ x0 * h, g1 @ x1 * h
+    h00, h10, h01, h11 = (2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2,
+                          s**3 - s**2)
+    return h00 * x0 + h10 * d0 + h01 * x1 + h11 * d1

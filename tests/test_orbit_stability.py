@@ -72,8 +72,9 @@ def test_free_motion_space_is_the_lie_algebra_of_the_allowed_motions(builtin_reg
 def test_tangent_product_matches_finite_differences_of_the_nonlinear_cycle_map():
     from scipy.integrate import solve_ivp
 
-    cfg = load_config("configs/fcc2_dilute.yaml", ["lattice.kind=bcc", "lattice.phi=0.25",
-                                                  "potential.kappa=3", "flow.shear_rate=0.3"])
+    """On the zig-zag attractor of fig11 dilute no_normal at rate 0.05 (exactly periodic: no
+    breathing, so the orbit's period is the lattice cycle), the last block's multiplier."""
+    cfg = load_config("configs/fig11_dilute_no_normal.yaml", ["flow.shear_rate=0.05"])
     result = integrate(cfg)
     assert result.summary["orbit_stable"] is True
     scene, _ = build_scene(cfg)
@@ -96,22 +97,24 @@ def test_tangent_product_matches_finite_differences_of_the_nonlinear_cycle_map()
     reference = floquet.multipliers(m, g0, g1, 1).moduli
     reported = np.array(result.summary["floquet_multipliers"])
     err = result.summary["floquet_error"]
-    assert np.all(np.abs(reported - reference) <= max(3 * err, 1e-3) * np.maximum(reference, 1))
+    assert np.all(np.abs(reported - reference) <= max(err, 1e-3))
 
 
-def test_straight_path_of_fig11_dilute_no_normal_is_unstable_and_left():
-    """At rate 0.023 the centre-line path (eta_el = 0, tau = (1 + 5 phi / 2) rate exactly) has a
-    lateral multiplier > 1; the run leaves it and averages the zig-zag attractor."""
-    cfg = load_config("configs/fig11_dilute_no_normal.yaml", ["flow.shear_rate=0.023"])
+@pytest.mark.parametrize("rate, attractor", [(0.023, 0.0965), (0.05, 0.1358)])
+def test_straight_path_of_fig11_dilute_no_normal_is_unstable_and_left(rate, attractor):
+    """The centre-line path (eta_el = 0, tau = (1 + 5 phi / 2) rate exactly) has a lateral
+    multiplier > 1 (nonlinear finite differences of the cycle map: 1.31 at 0.05); the run leaves
+    it and averages the zig-zag attractor that 60-cycle runs find (0.0965, 0.1358): the dilute
+    curve rises monotonically."""
+    cfg = load_config("configs/fig11_dilute_no_normal.yaml", [f"flow.shear_rate={rate}"])
     s = integrate(cfg).summary
-    phi = cfg.lattice.phi
-    straight = (1 + 2.5 * phi) * 0.023
+    straight = (1 + 2.5 * cfg.lattice.phi) * rate
     assert s["orbit_escapes"] and s["orbit_escapes"][0]["multiplier"] > 1.1
     assert s["orbit_escapes"][0]["reason"] == "floquet_multiplier"
     assert s["steady"] and s["orbit_stable"]
     assert max(s["floquet_multipliers"]) < 1.0
-    assert s["shear_stress"] > 2.0 * straight  # the attractor carries electrostatic stress
-    assert s["viscosity_electrostatic"] > 0.5 * s["viscosity"]
+    assert s["shear_stress"] > 1.4 * straight  # the attractor carries electrostatic stress
+    assert s["shear_stress"] == pytest.approx(attractor, rel=2e-3)
 
 
 def test_stable_orbit_keeps_its_average_and_reports_its_multipliers():

@@ -3,11 +3,15 @@
 Sections: lattice, potential, hydrodynamics, constraint, flow, integrator, run, output.
 Plugin sections (potential, hydrodynamics, constraint, integrator) are chosen by ``kind:`` and
 validated by that plugin's own ``Params`` model. Unknown keys are errors naming the closest valid
-key; an unknown kind lists the installed ones. YAML is read with ``yaml.safe_load`` only.
+key; an unknown kind lists the installed ones. YAML is read with ``yaml.safe_load``'s loader
+only, as UTF-8, and a key given twice in one mapping is an error; values must be plain data
+(mappings with string keys, lists, strings, numbers, booleans, null): a YAML date or ``!!binary``
+value is an error naming the field.
 """
 
 from __future__ import annotations
 
+import datetime
 import difflib
 import hashlib
 import json
@@ -64,7 +68,9 @@ class LatticeConfig(_Section):
         default=None, description="kind 'basis': [x1, x2, x3], three 3-vectors (units a)")
     perturbation: float = Field(default=0.0, ge=0.0,
                                 description="size of the symmetry-breaking kick to x3 (units a)")
-    seed: int = Field(default=0, description="seed of the kick's direction in the e1-e3 plane")
+    seed: int = Field(default=0, ge=0,
+                      description="seed of the kick's direction in the e1-e3 plane (>= 0: "
+                                  "numpy's generators take non-negative seeds only)")
     noise: float = Field(
         default=0.0, ge=0.0,
         description="symmetry-breaking noise during the run: random strains in the allowed "
@@ -162,7 +168,13 @@ class RunConfig(_Section):
         default=None, description="summary keys that must be steady (default: shear_stress "
         "at controlled rate or shear_rate at controlled stress, and N1, N2, which at high "
         "rates settle tens of cycles after the shear stress; docs/accuracy.md)")
-    period: float | None = Field(default=None, gt=0.0, description="cycle length in strain")
+    period: float | None = Field(
+        default=None, gt=0.0,
+        description="cycle length in strain (default: the lattice's own averaging cycle; "
+                    "required for a lattice without layers normal to e2). At least "
+                    "MIN_CYCLE_FRACTION = 0.01 of the lattice's own cycle (0.01 strain without "
+                    "one): every integration step records each cycle boundary it crosses, so a "
+                    "far shorter cycle would make a run that never ends while its memory grows")
     max_period_cycles: int = Field(default=32, ge=1,
                                    description="longest true period searched, in cycles")
     error_estimate: bool = Field(default=False,
@@ -339,7 +351,33 @@ def parse_config(data: Any, reg: Registry | None = None) -> Config:
         raise ConfigError("run.ensemble: members differ only by lattice.seed, which sets the "
                           "initial kick and the noise; with lattice.perturbation and "
                           "lattice.noise both 0 they are identical: set one > 0")
+    _check_cycle(lattice, sections["run"])
     return Config(**sections)
+
+
+#: ``run.period`` must be at least this fraction of the lattice's own averaging cycle (or of one
+#: strain unit for a lattice without one); see the field's description.
+MIN_CYCLE_FRACTION = 0.01
+
+
+def _check_cycle(lattice: LatticeConfig, run: RunConfig) -> None:
+    """Refuse an averaging cycle the runner cannot use: none at all (no layers normal to e2 and
+    no run.period) or one shorter than MIN_CYCLE_FRACTION of the lattice's own."""
+    try:
+        natural = lat.averaging_period(lat.lll_reduce(lattice.initial_basis())[0])
+    except ValueError as exc:
+        raise ConfigError(f"lattice: {exc}") from None
+    if run.period is None:
+        if natural is None:
+            raise ConfigError("run.period: the lattice has no layers normal to e2, so it has no "
+                              "averaging cycle of its own: set run.period (a strain)")
+        return
+    floor = MIN_CYCLE_FRACTION * (natural[0] if natural is not None else 1.0)
+    if run.period < floor:
+        raise ConfigError(f"run.period: {run.period:g} is shorter than {floor:.3g} "
+                          f"({MIN_CYCLE_FRACTION:g} of the lattice's own cycle): every "
+                          "integration step would record a cycle boundary per period crossed, "
+                          "and the run would not end")
 
 
 def parse_override(item: str) -> tuple[list[str], Any]:
@@ -351,9 +389,10 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     if not path:
         raise ConfigError(f"--set {item!r}: empty key")
     try:
-        parsed = yaml.safe_load(value)
+        parsed = yaml.load(value, Loader=StrictLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         raise ConfigError(f"--set {key}: value is not valid YAML: {exc}") from None
+    check_plain(parsed, f"--set {key.strip()}")
     return path, parsed
 
 
@@ -472,19 +511,95 @@ def apply_overrides(data: dict[str, Any], overrides: list[str], reg: Registry | 
     return _apply(data, pairs, reg, notify)
 
 
+class DuplicateKeyError(yaml.YAMLError):
+    """A key given twice in one YAML mapping."""
+
+
+class StrictLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that refuses a key given twice in one mapping (instead of silently
+    keeping the last)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        """A mapping; DuplicateKeyError names a repeated key and both of its lines."""
+        first: dict[Any, yaml.Mark] = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = self.construct_object(key_node, deep=True)
+            try:
+                seen = first.setdefault(key, key_node.start_mark)
+            except TypeError:  # unhashable: the base class reports it
+                continue
+            if seen is not key_node.start_mark:
+                raise DuplicateKeyError(
+                    f"duplicate key {key!r} at line {key_node.start_mark.line + 1} (first given "
+                    f"at line {seen.line + 1})")
+        return super().construct_mapping(node, deep)
+
+
+StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                             lambda loader, node: loader.construct_mapping(node))
+
+#: What a config value may be after YAML parsing.
+PLAIN_TYPES = (str, int, float, bool, type(None))
+
+
+def check_plain(data: Any, path: str = "") -> None:
+    """ConfigError naming the first value that is not plain data (a YAML date, ``!!binary``
+    bytes, ``!!set``, ...) or the first mapping key that is not a string."""
+    where = path or "config"
+    if isinstance(data, dict):
+        for k, v in data.items():
+            if not isinstance(k, str):
+                raise ConfigError(f"{where}: key {k!r} is not a string (YAML reads yes/no/on/off "
+                                  "as booleans and bare numbers as numbers: quote the key)")
+            check_plain(v, f"{path}.{k}" if path else k)
+    elif isinstance(data, list):
+        for i, v in enumerate(data):
+            check_plain(v, f"{where}[{i}]")
+    elif isinstance(data, datetime.date):
+        raise ConfigError(f"{where}: {data.isoformat()} is a YAML date, not a number or string "
+                          "(quote it to give a string)")
+    elif isinstance(data, bytes):
+        raise ConfigError(f"{where}: a !!binary value is not accepted (give a number or string)")
+    elif not isinstance(data, PLAIN_TYPES):
+        raise ConfigError(f"{where}: a {type(data).__name__} value is not accepted (give a "
+                          "mapping, list, string, number, boolean or null)")
+
+
+def _decode(p: Path, raw: bytes) -> str:
+    """The file's text as UTF-8; ConfigError naming the first undecodable byte."""
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        hint = " (it looks like UTF-16)" if raw[:2] in (b"\xff\xfe", b"\xfe\xff") else ""
+        raise ConfigError(f"{p}: not UTF-8 text{hint}: byte 0x{raw[exc.start]:02x} at offset "
+                          f"{exc.start}; save the file as UTF-8") from None
+
+
 def read_yaml(path: str | Path) -> dict[str, Any]:
-    """Load a YAML file with ``yaml.safe_load``; errors become ConfigError."""
+    """Load a UTF-8 YAML file with StrictLoader (safe, no duplicate keys) and check that it is
+    plain data; every failure becomes a ConfigError naming the file."""
     p = Path(path)
     try:
-        text = p.read_text()
+        raw = p.read_bytes()
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read: {exc.strerror or exc}") from None
+    text = _decode(p, raw)
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=StrictLoader)  # noqa: S506 - a SafeLoader subclass
+    except DuplicateKeyError as exc:
+        raise ConfigError(f"{p}: {exc}") from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"{p}: malformed YAML: {exc}") from None
+    except RecursionError:
+        raise ConfigError(f"{p}: malformed YAML: nested too deeply") from None
     if data is None:
         raise ConfigError(f"{p}: empty config")
+    try:
+        check_plain(data)
+    except ConfigError as exc:
+        raise ConfigError(f"{p}: {exc}") from None
     return data
 
 

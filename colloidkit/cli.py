@@ -1,11 +1,15 @@
 """The ``colloidkit`` command.
 
-Invalid input exits with status 2 and one message naming the field; a failed run exits with 3.
+Exit status: 0 done; 2 invalid input (one message naming the field or file); 3 a run failed or
+its outputs could not be written; 128 + the signal number when a sweep is stopped by SIGINT or
+SIGTERM (its finished runs kept and tabulated). An unexpected exception is reported in one line
+with status 3 (``COLLOIDKIT_TRACEBACK=1`` shows the traceback instead).
 """
 
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -14,7 +18,14 @@ import click
 
 from colloidkit import __version__
 from colloidkit.config import ConfigError, json_schema, load_config
-from colloidkit.io import OutputError, prepare_output_dir, write_run, write_timeseries
+from colloidkit.io import (
+    InconsistentRun,
+    OutputError,
+    jsonable,
+    prepare_output_dir,
+    write_failed_run,
+    write_run,
+)
 from colloidkit.registry import PluginError, registry
 
 EXIT_BAD_INPUT = 2
@@ -26,11 +37,23 @@ def _fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
     sys.exit(code)
 
 
-def _load(config_path: str, overrides: tuple[str, ...]):
+def _load(config_path: str, overrides: tuple[str, ...], check_models: bool = False):
+    """The validated config, or exit 2 with the message; ``check_models`` also evaluates the
+    models at the initial lattice (``properties.check_models``)."""
+    from colloidkit.properties import ModelError
+    from colloidkit.properties import check_models as check
+
     try:
-        return load_config(config_path, list(overrides))
-    except (ConfigError, PluginError) as exc:
+        config = load_config(config_path, list(overrides))
+        if check_models:
+            check(config)
+    except (ConfigError, PluginError, ModelError) as exc:
         _fail(str(exc))
+    return config
+
+
+workers_option = click.option("--workers", type=click.IntRange(min=1), default=None,
+                              help="local processes (default: one per core)")
 
 
 set_option = click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
@@ -56,7 +79,7 @@ def run(config_path: str, overrides: tuple[str, ...], out_dir: str | None, force
 
     from colloidkit.runner import RunFailed, run
 
-    config = _load(config_path, overrides)
+    config = _load(config_path, overrides, check_models=True)
     out = Path(out_dir or config.output.dir or Path("runs") / f"{Path(config_path).stem}-"
                f"{config.hash()}")
     try:
@@ -73,12 +96,20 @@ def run(config_path: str, overrides: tuple[str, ...], out_dir: str | None, force
         result = run(config, progress=progress)
     except RunFailed as exc:
         bar.close()
-        partial = out / "timeseries.partial.h5"
-        write_timeseries(partial, exc.series, "", config.hash())
+        try:
+            partial = write_failed_run(out, exc.series, config.resolved(), config.hash())
+        except OutputError as err:
+            _fail(f"{exc}; {err}", EXIT_RUN_FAILED)
         _fail(f"{exc}; time series so far saved to {partial}", EXIT_RUN_FAILED)
+    except ConfigError as exc:
+        bar.close()
+        _fail(str(exc))
     bar.close()
     series = result.series if config.output.timeseries else None
-    write_run(out, result.summary, series, config.resolved(), config.hash())
+    try:
+        write_run(out, result.summary, series, config.resolved(), config.hash())
+    except OutputError as exc:
+        _fail(str(exc), EXIT_RUN_FAILED)
     s = result.summary
     click.echo(json.dumps({k: s[k] for k in ("shear_rate", "shear_stress", "viscosity", "steady",
                                              "flowing", "cycles", "wall_time_s")}))
@@ -89,10 +120,11 @@ def run(config_path: str, overrides: tuple[str, ...], out_dir: str | None, force
 @click.argument("config_path", metavar="CONFIG")
 @set_option
 def validate(config_path: str, overrides: tuple[str, ...]) -> None:
-    """Validate a config; print the resolved config and its hash."""
+    """Validate a config (and its models at the initial lattice); print it resolved, with its
+    hash."""
     import yaml
 
-    config = _load(config_path, overrides)
+    config = _load(config_path, overrides, check_models=True)
     click.echo(yaml.safe_dump(config.resolved(), sort_keys=False), nl=False)
     click.echo(f"# config_hash: {config.hash()}")
 
@@ -133,7 +165,7 @@ def properties(config_path: str, overrides: tuple[str, ...], with_yield: bool, r
     """Static properties of the configured lattice (G0, V, n<xF>, R_TE, ...)."""
     from colloidkit.properties import static_properties, yield_stress
 
-    config = _load(config_path, overrides)
+    config = _load(config_path, overrides, check_models=True)
     t0 = time.perf_counter()
     props = static_properties(config)
     if with_yield:
@@ -142,8 +174,8 @@ def properties(config_path: str, overrides: tuple[str, ...], with_yield: bool, r
                      yield_stress_rel_tol=rel_tol, yield_stress_runs=ys.runs)
     props.update(wall_time_s=time.perf_counter() - t0, config_hash=config.hash(),
                  colloidkit_version=__version__)
-    if as_json:
-        click.echo(json.dumps(props, indent=2))
+    if as_json:  # NaN and inf are not JSON: null
+        click.echo(json.dumps(jsonable(props), indent=2, allow_nan=False))
     else:
         for k, v in props.items():
             click.echo(f"{k}: {v}")
@@ -151,16 +183,21 @@ def properties(config_path: str, overrides: tuple[str, ...], with_yield: bool, r
 
 @cli.command()
 @click.argument("sweep_path", metavar="SWEEP")
-@click.option("--workers", type=int, default=None, help="local processes (default: one per core)")
+@workers_option
 @click.option("--scheduler", default=None, metavar="tcp://HOST:PORT",
               help="run on an existing dask.distributed cluster")
 def sweep(sweep_path: str, workers: int | None, scheduler: str | None) -> None:
-    """Run a sweep (base config x axes) in parallel; resumable; writes results.csv."""
-    from colloidkit.sweep import SweepError, run_sweep
+    """Run a sweep (base config x axes) in parallel; resumable; writes results.csv.
+
+    SIGINT (Ctrl-C) or SIGTERM stops the workers at once; results.csv then lists the finished
+    runs and the exit status is 128 + the signal number."""
+    from colloidkit.sweep import SweepError, SweepInterrupted, run_sweep
 
     t0 = time.perf_counter()
     try:
         table, results = run_sweep(sweep_path, workers=workers, scheduler=scheduler)
+    except SweepInterrupted as exc:
+        _fail(str(exc), 128 + exc.signum)
     except (ConfigError, PluginError) as exc:
         _fail(str(exc))
     except SweepError as exc:
@@ -178,7 +215,7 @@ def plot(path: str) -> None:
 
     try:
         figures = plot_directory(Path(path))
-    except ValueError as exc:
+    except (ValueError, OSError) as exc:
         _fail(str(exc))
     for figure in figures:
         click.echo(f"wrote {figure}")
@@ -188,7 +225,7 @@ def plot(path: str) -> None:
 @click.option("--quick", is_flag=True, help="reduced version (a few rates, phi = 0.33 only)")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="output directory (default: runs/reproduce or runs/reproduce-quick)")
-@click.option("--workers", type=int, default=None, help="local processes (default: one per core)")
+@workers_option
 def reproduce(quick: bool, out_dir: str | None, workers: int | None) -> None:
     """Regenerate the paper's tables and figures; write a report beside the paper's numbers."""
     from colloidkit.reproduce import reproduce as run_reproduction
@@ -219,22 +256,28 @@ def beyond(quick: bool, out_dir: str | None, workers: int | None) -> None:
 
 @cli.command()
 @click.argument("run_dir", metavar="RUN_DIR", type=click.Path(exists=True, file_okay=False))
-@click.option("--block", default=3, show_default=True, help="n: export an n x n x n block")
-@click.option("--every", default=10, show_default=True, help="keep every k-th stored step")
+@click.option("--block", type=click.IntRange(min=1), default=3, show_default=True,
+              help="n: export an n x n x n block")
+@click.option("--every", type=click.IntRange(min=1), default=10, show_default=True,
+              help="keep every k-th stored step")
 def export(run_dir: str, block: int, every: int) -> None:
     """Export the lattice trajectory as extended XYZ (OVITO, ASE, VMD read it)."""
     from colloidkit.export import export_xyz
 
     if not (Path(run_dir) / "timeseries.h5").exists():
         _fail(f"{run_dir}: no timeseries.h5 (run with output.timeseries: true)")
-    click.echo(f"wrote {export_xyz(Path(run_dir), block=block, every=every)}")
+    try:
+        path = export_xyz(Path(run_dir), block=block, every=every)
+    except (InconsistentRun, OSError) as exc:
+        _fail(str(exc))
+    click.echo(f"wrote {path}")
 
 
 @cli.command()
 @click.argument("config_path", metavar="CONFIG")
 @set_option
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None)
-@click.option("--workers", type=int, default=None, help="local processes (default: one per core)")
+@workers_option
 @click.option("--window", type=click.IntRange(4), default=60, show_default=True,
               help="cycles of the fixed-window runs (the long reference runs 4x as many)")
 def convergence(config_path: str, overrides: tuple[str, ...], out_dir: str | None,
@@ -256,9 +299,16 @@ def _register_plugin_commands() -> None:
 
 
 def main() -> None:
-    """Entry point of the ``colloidkit`` console script."""
+    """Entry point of the ``colloidkit`` console script: exit statuses as in the module
+    docstring, never a traceback unless COLLOIDKIT_TRACEBACK=1."""
     try:
         _register_plugin_commands()
     except PluginError as exc:
         _fail(str(exc))
-    cli()
+    try:
+        cli()
+    except Exception as exc:  # noqa: BLE001 - one line instead of a traceback
+        if os.environ.get("COLLOIDKIT_TRACEBACK"):
+            raise
+        _fail(f"unexpected {type(exc).__name__}: {exc} (COLLOIDKIT_TRACEBACK=1 shows where)",
+              EXIT_RUN_FAILED)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from colloidkit.io import atomic_path
+from colloidkit.io import atomic_path, check_run_files
 
 
 def xyz_frames(lattices: np.ndarray, times: np.ndarray, strains: np.ndarray, block: int
@@ -31,8 +31,14 @@ def xyz_frames(lattices: np.ndarray, times: np.ndarray, strains: np.ndarray, blo
 
 
 def export_xyz(run_dir: Path, out: Path | None = None, block: int = 3, every: int = 10) -> Path:
-    """Write ``run_dir/trajectory.xyz`` (every ``every``-th stored step) and return its path."""
+    """Write ``run_dir/trajectory.xyz`` (every ``every``-th stored step) and return its path.
+    InconsistentRun when the run's files are from different runs; ValueError for a block or
+    stride below 1."""
     import h5py
+
+    if block < 1 or every < 1:
+        raise ValueError(f"block and every must be >= 1, got block={block}, every={every}")
+    check_run_files(run_dir)
 
     with h5py.File(run_dir / "timeseries.h5", "r") as h5:
         sl = slice(None, None, every)

@@ -139,8 +139,13 @@ def _cycles_mask(strain: np.ndarray, summary: dict[str, Any], cycles: int) -> np
 
 
 def load_run(path: Path) -> RunData:
+    """A run directory's data; InconsistentRun (a ValueError) when its files carry different
+    config hashes."""
     import h5py
 
+    from colloidkit.io import check_run_files
+
+    check_run_files(path)
     summary = json.loads((path / "summary.json").read_text())
     with h5py.File(path / "timeseries.h5", "r") as h5:
         series = {name: np.asarray(h5[name]) for name in h5}

@@ -20,6 +20,48 @@ RESISTANCE_BASIS_DOC = (
 )
 
 
+class ModelError(ValueError):
+    """A model that fails, or gives NaN or inf, at the configured initial lattice."""
+
+
+def _model(section: str, config: Config) -> str:
+    """``potential 'debye_huckel' (kappa=2.0)``: a section's kind and parameters, for messages."""
+    spec = getattr(config, section)
+    params = ", ".join(f"{k}={v}" for k, v in spec.params.model_dump(mode="json").items())
+    return f"{section} {spec.kind!r}" + (f" ({params})" if params else "")
+
+
+def _finite(value) -> bool:
+    """Whether every number in ``value`` (a float, an array or a tuple of them) is finite."""
+    if isinstance(value, tuple):
+        return all(_finite(v) for v in value)
+    return bool(np.all(np.isfinite(np.asarray(value, dtype=float))))
+
+
+def check_models(config: Config, reg: Registry | None = None) -> None:
+    """ModelError naming the model when the potential (energy, stress, G0) or the
+    hydrodynamics (resistance) fail, or give NaN or inf, at the initial lattice: what a run
+    would meet at its first step, found before it starts."""
+    from colloidkit.runner import build_components
+
+    x = config.lattice.initial_basis()
+    try:
+        potential, hydro, _, _ = build_components(config, reg)
+    except Exception as exc:  # noqa: BLE001 - a plugin's constructor may raise anything
+        raise ModelError(f"a model cannot be built: {type(exc).__name__}: {exc}") from None
+    checks = {"potential": lambda: (*potential.energy_and_stress(x), potential.modulus(x)),
+              "hydrodynamics": lambda: hydro.resistance(x)}
+    for section, evaluate in checks.items():
+        try:
+            value = evaluate()
+        except Exception as exc:  # noqa: BLE001 - a plugin may raise anything
+            raise ModelError(f"{_model(section, config)} fails at the initial lattice: "
+                             f"{type(exc).__name__}: {exc}") from None
+        if not _finite(value):
+            raise ModelError(f"{_model(section, config)} gives NaN or inf at the initial "
+                             "lattice")
+
+
 def static_properties(config: Config, reg: Registry | None = None) -> dict:
     """phi, G0, V, n<xF>, R_TE (5x5) and the high-frequency viscosity of the initial lattice."""
     from colloidkit.runner import averaging_cycle, build_components
@@ -149,4 +191,5 @@ def as_dict(result: YieldStress) -> dict:
     return dataclasses.asdict(result)
 
 
-__all__ = ["static_properties", "yield_stress", "YieldStress", "as_dict"]
+__all__ = ["static_properties", "yield_stress", "YieldStress", "as_dict", "check_models",
+           "ModelError"]

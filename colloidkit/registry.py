@@ -52,8 +52,16 @@ class Registry:
         except KeyError:
             installed = ", ".join(sorted(self.models.get(kind, {}))) or "none"
             raise PluginError(
-                f"unknown {kind} kind {name!r}; installed: {installed}"
+                f"unknown {kind} kind {name!r}; installed: {installed}{self.broken_note()}"
             ) from None
+
+    def broken_note(self) -> str:
+        """``; plugins that failed to load: provider (error), ...`` or '' when none did."""
+        if not self.broken:
+            return ""
+        listed = "; ".join(f"{p} ({e.splitlines()[-1] if e else 'no error text'})"
+                           for p, e in sorted(self.broken.items()))
+        return f"; plugins that failed to load (see `colloidkit plugins`): {listed}"
 
     def compiled_rate(self, potential, hydrodynamics, relaxation_basis, stress_controlled: bool,
                       control: float):

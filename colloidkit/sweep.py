@@ -22,6 +22,13 @@ from) and written to ``out/runs/<key>/`` the moment it finishes, atomically. Re-
 skips finished runs, so a sweep killed at any moment resumes losing nothing. Runs execute on a
 ``concurrent.futures`` executor: a local process pool (one process per core, numba pinned to one
 thread per worker) or a dask.distributed cluster's executor (``--scheduler``) — the same path.
+
+Faults: a point is computed under an exclusive lock (``out/.locks/<key>.lock``), so no two
+processes ever compute one point; local workers exit when the sweep process ends (however it
+ends); SIGINT or SIGTERM stops the workers at once, and results.csv is written for the points
+finished so far (``SweepInterrupted``). A point whose run raises is recorded as failed and the
+table is still written. ``out/sweep.json`` records which sweep owns the directory: another sweep
+file with other points is refused there.
 """
 
 from __future__ import annotations
@@ -33,7 +40,11 @@ import io
 import itertools
 import json
 import os
+import select
+import signal
 import sys
+import threading
+import time
 from collections.abc import Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
@@ -81,6 +92,24 @@ class SweepError(RuntimeError):
     """A sweep that cannot run (bad sweep file, directory locked by another sweep, ...)."""
 
 
+class SweepInterrupted(SweepError):
+    """A sweep stopped by a signal; ``table`` lists the ``finished`` of ``total`` points."""
+
+    def __init__(self, signum: int, table: Path, finished: int, total: int) -> None:
+        name = signal.Signals(signum).name
+        super().__init__(f"stopped by {name}: {finished} of {total} runs finished, listed in "
+                         f"{table}; run the sweep again to resume")
+        self.signum, self.table, self.finished, self.total = signum, table, finished, total
+
+
+class _Stop(BaseException):
+    """Raised in the main thread by SIGINT/SIGTERM while a sweep runs (see _stop_on_signals)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """One run of a sweep: its swept values, full config data and key."""
@@ -104,10 +133,15 @@ def axis_values(spec: Any, name: str) -> list[Any]:
         return spec
     if isinstance(spec, dict) and set(spec) in ({"log", "num"}, {"linear", "num"}):
         kind = "log" if "log" in spec else "linear"
-        lo, hi = spec[kind]
-        num = int(spec["num"])
+        bounds, num = spec[kind], spec["num"]
+        if not (isinstance(bounds, list) and len(bounds) == 2 and all(
+                isinstance(b, int | float) and not isinstance(b, bool) for b in bounds)):
+            raise ConfigError(f"axes.{name}.{kind}: expected two numbers [a, b], got {bounds!r}")
+        if not isinstance(num, int) or isinstance(num, bool):
+            raise ConfigError(f"axes.{name}.num: expected a whole number, got {num!r}")
         if num < 1:
             raise ConfigError(f"axes.{name}.num: must be >= 1")
+        lo, hi = bounds
         if kind == "log":
             if lo <= 0 or hi <= 0:
                 raise ConfigError(f"axes.{name}.log: bounds must be positive")
@@ -157,6 +191,8 @@ def plan(sweep_path: str | Path) -> tuple[list[list[RunSpec]], Path]:
     if not isinstance(base, dict):
         raise ConfigError(f"{path}: 'base' must be a config path or mapping")
     extra = data.get("set") or {}
+    if not isinstance(extra, dict):
+        raise ConfigError(f"{path}: 'set' must map dotted config keys to values")
     base = apply_settings(base, extra)
     axes = data.get("axes") or {}
     if not isinstance(axes, dict) or not axes:
@@ -198,6 +234,8 @@ def plan(sweep_path: str | Path) -> tuple[list[list[RunSpec]], Path]:
         out_chains.append(chain)
     for notice in notices:
         print(f"{notice} (sweep {path.name})", file=sys.stderr)
+    if "out" in data and not isinstance(data["out"], str):
+        raise ConfigError(f"{path}: 'out' must be a directory path")
     out = Path(data["out"]) if "out" in data else Path("runs") / path.stem
     if "out" in data and not out.is_absolute():
         out = path.parent / out
@@ -246,41 +284,102 @@ def slowest_first(chains: list[list[RunSpec]]) -> list[list[RunSpec]]:
     return sorted(chains, key=rank)
 
 
-def run_chain(chain: list[RunSpec], out: str) -> list[dict[str, Any]]:
-    """Run one chain in order (in a worker). Finished runs are read back, not recomputed."""
+@contextmanager
+def point_lock(out: Path, key: str) -> Iterator[None]:
+    """Hold the exclusive lock of one sweep point (``out/.locks/<key>.lock``), waiting while
+    another process holds it: no two processes ever compute one point."""
+    locks = out / ".locks"
+    locks.mkdir(parents=True, exist_ok=True)
+    with open(locks / f"{key}.lock", "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def _finished(rdir: Path) -> dict[str, Any] | None:
+    """The summary of a finished run directory, or None."""
+    path = rdir / "summary.json"
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def _failed(spec: RunSpec, reason: str) -> dict[str, Any]:
+    """The summary of a point that raised: recorded in the table, not written to disk (a rerun
+    tries it again)."""
+    return {"failed": reason, "sweep_key": spec.key, "start_from": spec.start_from}
+
+
+def _compute(spec: RunSpec, rdir: Path, lattice0: np.ndarray | None) -> dict[str, Any]:
+    """Run one point and write its directory; a run that fails is recorded as failed."""
     from colloidkit.io import write_run
     from colloidkit.runner import RunFailed, run
 
+    config = parse_config(spec.config)
+    start = lattice0 if spec.start_from is not None else None
+    series = None
+    try:
+        res = run(config, lattice0=start)
+        summary = res.summary
+        summary["final_lattice"] = res.final_lattice.tolist()
+        series = res.series if config.output.timeseries else None
+    except RunFailed as exc:
+        summary = {"failed": str(exc), "config_hash": config.hash()}
+    except Exception as exc:  # noqa: BLE001 - a model may raise anything; the sweep goes on
+        return _failed(spec, f"{type(exc).__name__}: {exc}")
+    summary["sweep_key"] = spec.key
+    summary["start_from"] = spec.start_from
+    write_run(rdir, summary, series, config.resolved(), config.hash())
+    return summary
+
+
+def run_chain(chain: list[RunSpec], out: str) -> list[dict[str, Any]]:
+    """Run one chain in order (in a worker). Finished runs are read back, not recomputed; each
+    point is computed under its point_lock."""
     results = []
     lattice0 = None
     for spec in chain:
         rdir = _run_dir(Path(out), spec.key)
-        summary_path = rdir / "summary.json"
-        if summary_path.exists():
-            summary = json.loads(summary_path.read_text())
-        else:
-            config = parse_config(spec.config)
-            start = lattice0 if spec.start_from is not None else None
-            series = None
-            try:
-                res = run(config, lattice0=start)
-                summary = res.summary
-                summary["final_lattice"] = res.final_lattice.tolist()
-                series = res.series if config.output.timeseries else None
-            except RunFailed as exc:
-                summary = {"failed": str(exc), "config_hash": config.hash()}
-            summary["sweep_key"] = spec.key
-            summary["start_from"] = spec.start_from
-            write_run(rdir, summary, series, config.resolved(), config.hash())
+        summary = _finished(rdir)
+        if summary is None:
+            with point_lock(Path(out), spec.key):
+                summary = _finished(rdir) or _compute(spec, rdir, lattice0)
         lattice0 = np.array(summary["final_lattice"]) if "final_lattice" in summary else None
         results.append({"values": spec.values, "columns": spec.columns(), "key": spec.key,
                         "summary": summary})
     return results
 
 
-def _init_worker() -> None:
+#: Seconds between checks that the sweep process is alive, where pidfd_open is missing.
+PARENT_POLL_S = 0.5
+
+
+def _watch_parent(parent: int) -> None:
+    """Exit this worker at once when process ``parent`` (the sweep) has ended: a pidfd on it
+    becomes readable then (Linux >= 5.3), else the parent pid changes (polled)."""
+    try:
+        fd = os.pidfd_open(parent)
+    except (AttributeError, OSError):
+        fd = None
+    if os.getppid() != parent:  # ended before the pidfd was opened
+        os._exit(1)
+    if fd is not None:
+        select.select([fd], [], [])
+        os._exit(1)
+    while os.getppid() == parent:
+        time.sleep(PARENT_POLL_S)
+    os._exit(1)
+
+
+def _init_worker(parent: int | None = None) -> None:
+    """Worker set-up: numba on one thread; SIGINT (a terminal's Ctrl-C reaches the whole process
+    group) ends the worker at once; with ``parent``, a watchdog ends it with that process."""
     os.environ["NUMBA_NUM_THREADS"] = "1"
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    if parent is not None:
+        threading.Thread(target=_watch_parent, args=(parent,), daemon=True,
+                         name="colloidkit-parent-watchdog").start()
 
 
 def local_pool(workers: int | None) -> ProcessPoolExecutor:
@@ -288,13 +387,16 @@ def local_pool(workers: int | None) -> ProcessPoolExecutor:
 
     Workers are *spawned*, not forked: a forked worker would inherit the sweep's lock file
     descriptor (flock locks follow the open file), keep the directory locked after its parent
-    was killed, and could inherit numba/threading state that is unsafe across fork.
+    was killed, and could inherit numba/threading state that is unsafe across fork. Each worker
+    exits when this process ends (``_watch_parent``), so none is ever left computing.
     """
     import multiprocessing
 
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise SweepError(f"workers: must be a whole number >= 1, got {workers!r}")
     return ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1,
                                mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_init_worker)
+                               initializer=_init_worker, initargs=(os.getpid(),))
 
 
 def warm_kernels(chains: list[list[RunSpec]]) -> None:
@@ -309,20 +411,30 @@ def warm_kernels(chains: list[list[RunSpec]]) -> None:
             if sig in seen:
                 continue
             seen.add(sig)
-            scene, _ = build_scene(config)
-            scene.instant(config.lattice.initial_basis())
+            try:
+                scene, _ = build_scene(config)
+                scene.instant(config.lattice.initial_basis())
+            except Exception:  # noqa: BLE001, S112 - such points fail in their worker, recorded
+                continue
 
 
 @contextmanager
 def sweep_lock(out: Path) -> Iterator[None]:
     """Exclusive lock on a sweep directory; a second sweep into it fails at once, clearly."""
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise SweepError(f"out: {out} is a file, not a directory")
     lock_path = out / ".sweep.lock"
-    with open(lock_path, "w") as fh:
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        fh = open(lock_path, "a")  # noqa: SIM115 - closed by the with below
+    except OSError as exc:
+        raise SweepError(f"out: cannot write to {out}: {exc.strerror or exc}") from None
+    with fh:
         try:
             fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             raise SweepError(f"{out} is in use by another sweep (lock {lock_path})") from None
+        fh.truncate(0)
         fh.write(f"{os.getpid()}\n")
         fh.flush()
         try:
@@ -350,7 +462,7 @@ def write_table(out: Path, results: list[dict[str, Any]], axis_names: list[str])
         row["key"] = r["key"]
         _flatten("", {k: v for k, v in r["summary"].items() if k != "final_lattice"}, row)
         rows.append(row)
-    columns = list(dict.fromkeys(c for row in rows for c in row))
+    columns = list(dict.fromkeys([*axis_names, "key", *(c for row in rows for c in row)]))
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=columns)
     writer.writeheader()
@@ -360,6 +472,142 @@ def write_table(out: Path, results: list[dict[str, Any]], axis_names: list[str])
     return path
 
 
+DEFINITION_FILE = "sweep.json"
+
+
+def _table_keys(path: Path) -> set[str]:
+    """The ``key`` column of an existing results.csv."""
+    with open(path, newline="", encoding="utf-8") as fh:
+        return {row.get("key") or "" for row in csv.DictReader(fh)}
+
+
+def claim(out: Path, sweep_path: str | Path, chains: list[list[RunSpec]],
+          axis_names: list[str]) -> None:
+    """Record in ``out/sweep.json`` which sweep owns ``out``. SweepError when another sweep
+    file, with other axes or points, owns it (its results.csv would be replaced): the same sweep
+    file (edited, e.g. refined) or the same points under another name are accepted."""
+    from colloidkit.io import write_json
+
+    mine = {"sweep_file": str(Path(sweep_path).resolve()), "axes": axis_names,
+            "keys": sorted(spec.key for chain in chains for spec in chain)}
+    record = out / DEFINITION_FILE
+    try:
+        theirs = json.loads(record.read_text()) if record.exists() else None
+        legacy = _table_keys(out / "results.csv") if theirs is None and (
+            out / "results.csv").exists() else set()
+    except (OSError, ValueError) as exc:
+        raise SweepError(f"{out}: cannot read which sweep owns it: {exc}") from None
+    if theirs is not None and theirs.get("sweep_file") != mine["sweep_file"] and (
+            theirs.get("axes"), theirs.get("keys")) != (mine["axes"], mine["keys"]):
+        raise SweepError(f"{out} holds the results of another sweep ({theirs.get('sweep_file')}, "
+                         f"{len(theirs.get('keys') or [])} points); give this one another out:")
+    if legacy - set(mine["keys"]):
+        raise SweepError(f"{out}/results.csv lists runs this sweep does not have; give this one "
+                         "another out:")
+    write_json(record, mine)
+
+
+@contextmanager
+def _stop_on_signals() -> Iterator[None]:
+    """Raise _Stop in the main thread on SIGINT or SIGTERM (only there: a sweep run from another
+    thread keeps the process's handlers)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum: int, frame: Any) -> None:
+        raise _Stop(signum)
+
+    previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _hold_signals() -> None:
+    """While a stopped sweep cleans up, a further SIGINT/SIGTERM is ignored (main thread)."""
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
+
+
+def _abandon(executor: Executor, futures: list) -> None:
+    """Cancel what has not started and end a local pool's workers now (what they were
+    computing is lost; every finished point is already on disk)."""
+    for fut in futures:
+        fut.cancel()
+    procs = list((getattr(executor, "_processes", None) or {}).values())
+    for proc in procs:
+        proc.terminate()
+    executor.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        proc.join()
+
+
+def _chain_results(fut, chain: list[RunSpec], out: Path) -> list[dict[str, Any]]:
+    """A finished chain's results; when its worker raised or died, its points read back from
+    disk where finished, the others recorded as failed with the cause."""
+    try:
+        return fut.result()
+    except Exception as exc:  # noqa: BLE001 - a crashed worker must not lose the table
+        reason = f"{type(exc).__name__}: {exc}"
+    return [{"values": spec.values, "columns": spec.columns(), "key": spec.key,
+             "summary": _finished(_run_dir(out, spec.key)) or _failed(spec, reason)}
+            for spec in chain]
+
+
+def _on_disk(chains: list[list[RunSpec]], out: Path) -> list[dict[str, Any]]:
+    """Results of every point of the sweep that is finished on disk."""
+    return [{"values": spec.values, "columns": spec.columns(), "key": spec.key,
+             "summary": summary}
+            for chain in chains for spec in chain
+            if (summary := _finished(_run_dir(out, spec.key))) is not None]
+
+
+def _execute(chains: list[list[RunSpec]], out: Path, executor: Executor | None,
+             workers: int | None, scheduler: str | None, bar_options: dict[str, Any]
+             ) -> list[dict[str, Any]]:
+    """Run every chain on ``executor`` (or an owned local pool / dask executor); on any
+    exception, including _Stop, an owned executor's workers are ended before it propagates."""
+    from tqdm import tqdm
+
+    client = None
+    owned = executor is None
+    if owned and scheduler is not None:
+        from distributed import Client
+
+        client = Client(scheduler)
+        executor = client.get_executor()
+    elif owned:
+        executor = local_pool(workers)
+    futures: dict[Any, list[RunSpec]] = {}
+    results: list[dict[str, Any]] = []
+    try:
+        with tqdm(total=sum(len(c) for c in chains), unit="run", **bar_options) as bar:
+            for chain in slowest_first(chains):
+                futures[executor.submit(run_chain, chain, str(out))] = chain
+            for fut in as_completed(futures):
+                done = _chain_results(fut, futures[fut], out)
+                results.extend(done)
+                bar.update(len(done))
+    except BaseException:
+        if owned:
+            _hold_signals()
+            _abandon(executor, list(futures))
+        else:
+            for fut in futures:
+                fut.cancel()
+        raise
+    finally:
+        if client is not None:
+            client.close()
+    if owned:
+        executor.shutdown(wait=True)
+    return results
+
+
 def run_sweep(sweep_path: str | Path, workers: int | None = None, scheduler: str | None = None,
               progress: bool | None = None, executor: Executor | None = None
               ) -> tuple[Path, list[dict[str, Any]]]:
@@ -367,40 +615,27 @@ def run_sweep(sweep_path: str | Path, workers: int | None = None, scheduler: str
 
     ``executor``: run on this one (a ``local_pool`` shared by several sweeps, which may be
     submitted from several threads) and leave it open; otherwise a pool of ``workers`` local
-    processes, or the dask cluster at ``scheduler``, is opened and closed here.
+    processes, or the dask cluster at ``scheduler``, is opened and closed here. SIGINT or
+    SIGTERM (in the main thread) ends the workers, writes results.csv for the finished points
+    and raises SweepInterrupted.
     """
-    from tqdm import tqdm
-
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise SweepError(f"workers: must be a whole number >= 1, got {workers!r}")
     chains, out = plan(sweep_path)
     axis_names = list(dict.fromkeys(k for chain in chains for spec in chain
                                     for k in spec.columns()))
+    order = {spec.key: i for i, spec in enumerate(s for c in chains for s in c)}
+    bar = {"disable": None if progress is None else not progress, "desc": Path(sweep_path).stem}
     with sweep_lock(out):
-        warm_kernels(chains)
-        client = None
-        owned = executor is None
-        if owned and scheduler is not None:
-            from distributed import Client
-
-            client = Client(scheduler)
-            executor = client.get_executor()
-        elif owned:
-            executor = local_pool(workers)
-        total = sum(len(c) for c in chains)
-        results: list[dict[str, Any]] = []
-        try:
-            with tqdm(total=total, unit="run", disable=None if progress is None else not progress,
-                      desc=Path(sweep_path).stem) as bar:
-                futures = [executor.submit(run_chain, chain, str(out))
-                           for chain in slowest_first(chains)]
-                for fut in as_completed(futures):
-                    done = fut.result()
-                    results.extend(done)
-                    bar.update(len(done))
-        finally:
-            if owned:
-                executor.shutdown(wait=True)
-            if client is not None:
-                client.close()
-        order = {spec.key: i for i, spec in enumerate(s for c in chains for s in c)}
+        claim(out, sweep_path, chains, axis_names)
+        with _stop_on_signals():
+            try:
+                warm_kernels(chains)
+                results = _execute(chains, out, executor, workers, scheduler, bar)
+            except _Stop as stop:
+                _hold_signals()
+                finished = _on_disk(chains, out)
+                table = write_table(out, finished, axis_names)
+                raise SweepInterrupted(stop.signum, table, len(finished), len(order)) from None
         results.sort(key=lambda r: order[r["key"]])
         return write_table(out, results, axis_names), results

@@ -84,3 +84,30 @@ def test_blocks_out_of_step_with_a_modulation_show_it_in_their_uncertainty():
     assert s.averages["shear_stress"] == pytest.approx(blocks.mean(), rel=1e-12)
     assert error > 10 * blocks.std()  # the block spread alone would claim far too much
     assert 0.5 * error < s.uncertainty["shear_stress"] < 2.0 * error
+
+
+def test_block_spread_alone_gives_the_standard_error_of_the_block_means():
+    """Window blocks m + d, m, m - d, m after a block at m: their mean and the smooth-weighted
+    mean of all five blocks are both m, so the one-sigma uncertainty is the block spread alone,
+    std(ddof=1) / sqrt(4) = d sqrt(2/3) / 2 (a second division by sqrt(n) would halve it)."""
+    m, d = 2.0, 1.5e-3
+    tau = np.array([m, m, m + d, m, m - d, m])  # a transient cycle, then the five blocks
+    s = steady_state(_boundaries(tau, np.full(tau.size, 0.5)), 4, 1e-3, "shear_stress")
+    assert s is not None and s.multiplicity == 1 and s.blocks == 4
+    assert s.averages["shear_stress"] == pytest.approx(m, rel=1e-14)
+    assert s.uncertainty["shear_stress"] == pytest.approx(d * np.sqrt(2.0 / 3.0) / 2.0,
+                                                          rel=1e-9)
+
+
+def test_transient_tail_is_the_geometric_remainder_of_the_block_changes():
+    """Block means approaching b geometrically, b_j = b + c mu^j: each block's change times
+    mu / (1 - mu) is its distance from b, so the tail is the mean of those distances."""
+    from colloidkit.analysis import transient_tail
+
+    mu, c, b = 0.5, 1e-3, 1.0
+    tau = b + c * mu ** np.arange(8)
+    s = steady_state(_boundaries(tau, np.full(tau.size, 0.5)), 3, 1e-3, "shear_stress")
+    tail = transient_tail(s, mu)["shear_stress"]
+    window = tau[-3:]
+    assert tail == pytest.approx(np.mean(window - b), rel=1e-9)
+    assert transient_tail(s, 0.0)["shear_stress"] == 0.0

@@ -5,9 +5,9 @@
 
 Each mutation replaces one exact snippet in a copy of this checkout's committed tree (a
 temporary ``git worktree`` of HEAD, so the working tree is never touched; the file is restored
-before the next mutation) and runs the test files named with it; a mutation is *caught* when they fail. Prints one line per mutation and the
-score (caught / planted); exit status 1 if any survives. The score is recorded in
-docs/accuracy.md ("Tests that catch planted bugs").
+before the next mutation) and runs the test files named with it; a mutation is *caught* when
+they fail. Prints one line per mutation and the score (caught / planted); exit status 1 if any
+survives. The score is recorded in docs/accuracy.md ("Tests that catch planted bugs").
 """
 
 from __future__ import annotations

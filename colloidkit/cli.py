@@ -293,9 +293,17 @@ def convergence(config_path: str, overrides: tuple[str, ...], out_dir: str | Non
 
 
 def _register_plugin_commands() -> None:
+    """Let each plugin add its commands; one that raises is reported on stderr and skipped, so
+    it cannot stop the other commands from working."""
     reg = registry()
-    if reg.manager is not None:
-        reg.manager.hook.colloidkit_register_commands(cli=cli)
+    if reg.manager is None:
+        return
+    for impl in reg.manager.hook.colloidkit_register_commands.get_hookimpls():
+        try:
+            impl.function(cli=cli)
+        except Exception as exc:  # noqa: BLE001 - a plugin may raise anything
+            click.echo(f"warning: plugin {impl.plugin_name}: colloidkit_register_commands raised "
+                       f"{type(exc).__name__}: {exc}; its commands are not available", err=True)
 
 
 def main() -> None:

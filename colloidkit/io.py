@@ -252,17 +252,24 @@ def x3_in_cell(lattices: np.ndarray) -> np.ndarray:
 
 def write_timeseries(path: Path, series: dict[str, np.ndarray], config_yaml: str,
                      config_hash: str) -> None:
+    """Write the time series as HDF5. The file is built in memory and written with plain
+    file writes, so a full disk is an OSError like any other (HDF5 failing mid-write can leave
+    its library state broken)."""
+    import io as stdio
+
     import h5py
 
+    image = stdio.BytesIO()
+    with h5py.File(image, "w") as h5:
+        h5.attrs["colloidkit_version"] = __version__
+        h5.attrs["config_hash"] = config_hash
+        h5.attrs["config"] = config_yaml
+        for name, data in series.items():
+            h5.create_dataset(name, data=data, compression="gzip" if data.size > 4096 else None)
+        if "X" in series:
+            h5.create_dataset("x3_cell", data=x3_in_cell(series["X"]))
     with atomic_path(path) as tmp:
-        with h5py.File(tmp, "w") as h5:
-            h5.attrs["colloidkit_version"] = __version__
-            h5.attrs["config_hash"] = config_hash
-            h5.attrs["config"] = config_yaml
-            for name, data in series.items():
-                h5.create_dataset(name, data=data, compression="gzip" if data.size > 4096 else None)
-            if "X" in series:
-                h5.create_dataset("x3_cell", data=x3_in_cell(series["X"]))
+        tmp.write_bytes(image.getbuffer())
 
 
 def config_yaml(resolved: dict, config_hash: str) -> str:

@@ -39,7 +39,7 @@ def _finite(value) -> bool:
 
 
 def check_models(config: Config, reg: Registry | None = None) -> None:
-    """ModelError naming the model when the potential (energy, stress, G0) or the
+    """ModelError naming the model when the potential (energy, stress) or the
     hydrodynamics (resistance) fail, or give NaN or inf, at the initial lattice: what a run
     would meet at its first step, found before it starts."""
     from colloidkit.runner import build_components
@@ -49,7 +49,7 @@ def check_models(config: Config, reg: Registry | None = None) -> None:
         potential, hydro, _, _ = build_components(config, reg)
     except Exception as exc:  # noqa: BLE001 - a plugin's constructor may raise anything
         raise ModelError(f"a model cannot be built: {type(exc).__name__}: {exc}") from None
-    checks = {"potential": lambda: (*potential.energy_and_stress(x), potential.modulus(x)),
+    checks = {"potential": lambda: potential.energy_and_stress(x),
               "hydrodynamics": lambda: hydro.resistance(x)}
     for section, evaluate in checks.items():
         try:

@@ -541,7 +541,10 @@ def _abandon(executor: Executor, futures: list) -> None:
     procs = list((getattr(executor, "_processes", None) or {}).values())
     for proc in procs:
         proc.terminate()
-    executor.shutdown(wait=False, cancel_futures=True)
+    if isinstance(executor, ProcessPoolExecutor):
+        executor.shutdown(wait=False, cancel_futures=True)
+    else:
+        executor.shutdown(wait=False)
     for proc in procs:
         proc.join()
 
@@ -592,6 +595,8 @@ def _execute(chains: list[list[RunSpec]], out: Path, executor: Executor | None,
                 done = _chain_results(fut, futures[fut], out)
                 results.extend(done)
                 bar.update(len(done))
+        if owned:
+            executor.shutdown(wait=True)
     except BaseException:
         if owned:
             _hold_signals()
@@ -603,8 +608,6 @@ def _execute(chains: list[list[RunSpec]], out: Path, executor: Executor | None,
     finally:
         if client is not None:
             client.close()
-    if owned:
-        executor.shutdown(wait=True)
     return results
 
 

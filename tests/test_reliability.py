@@ -100,22 +100,17 @@ def test_run_killed_mid_way_leaves_no_half_written_files_and_reruns(tmp_path, st
         proc.wait()
     assert proc.returncode == -signal.SIGKILL  # killed at its stage, not finished
     leftovers = {p.name for p in out.glob("*")} if out.exists() else set()
-    assert "summary.json" not in leftovers and "timeseries.h5" not in leftovers
-    if stage == "rename":  # the series was written in full, to a temporary name only
-        assert any(n.startswith(".timeseries.h5.") for n in leftovers), leftovers
+    assert leftovers == set()  # the run directory appears whole or not at all
+    stages = list(tmp_path.glob(".run.new-*"))
+    if stage == "rename":  # the series was written in full, in the new directory beside out
+        assert any(p.name.startswith(".timeseries.h5.") for p in stages[0].iterdir())
     quick = tmp_path / "quick.yaml"
     quick.write_text(yaml.safe_dump({**BASE_CONFIG, "flow": {"mode": "rate",
                                                              "shear_rate": 0.5}}))
-    force = []
-    if stage == "rename":
-        # config.resolved.yaml was written before the kill: the directory holds an output, so
-        # a rerun refuses without --force (prepare_output_dir), naming it
-        refused = ck("run", str(quick), "--out", str(out), "--quiet")
-        assert refused.returncode == 2 and "config.resolved.yaml" in refused.stderr
-        force = ["--force"]
-    res = ck("run", str(quick), "--out", str(out), "--quiet", *force)
+    res = ck("run", str(quick), "--out", str(out), "--quiet")  # nothing to force over
     assert res.returncode == 0, res.stderr
     assert (out / "summary.json").exists() and (out / "timeseries.h5").exists()
+    assert list(tmp_path.glob(".run.new-*")) == []  # the killed run's directory is removed
 
 
 def test_nan_during_integration_is_a_clear_error_with_partial_series(base_config,

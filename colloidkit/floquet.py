@@ -38,6 +38,13 @@ SPAN_TOL = 1e-10
 STABILITY_TOL = 1e-3
 STABILITY_ERRORS = 3.0
 
+#: Products are rescaled above this norm, and growth factors are reported up to e^MAX_LOG
+#: (~1e300: beyond it the number only says "unstable").
+RESCALE = 1e100
+MAX_LOG = 690.0
+#: Largest summed |entry| of one exponent h (A_i + A_{i+1}) / 2 taken in one step.
+MAX_EXPONENT = 20.0
+
 _SHEAR = np.zeros((3, 3))
 _SHEAR[0, 1] = 1.0
 
@@ -98,28 +105,45 @@ def monodromy(times: np.ndarray, mats: np.ndarray, flows: np.ndarray | None = No
     of it (passing a particle head-on): the growth from the block start alone hides that.
     ``direction`` (coordinates) is the perturbation at sample ``start`` that grows most."""
     h = np.diff(np.asarray(times, float))
-    steps = expm(0.5 * (mats[1:] + mats[:-1]) * h[:, None, None])
+    mid = 0.5 * (mats[1:] + mats[:-1]) * h[:, None, None]
+    # an interval whose exponent is large is taken as `parts` equal sub-steps (exp(B)^k with
+    # B = mid / k, rescaled between them) so that no single exponential overflows
+    parts = np.maximum(1, np.ceil(np.abs(mid).sum(axis=(1, 2)) / MAX_EXPONENT)).astype(int)
+    steps = expm(mid / parts[:, None, None])
     n = mats.shape[1]
     normals = (normal_complements(flows) if flows is not None
                else np.broadcast_to(np.eye(n), (len(mats), n, n)))
-    out = np.eye(n)
+    # products are kept as (matrix, log of a scale) so that growth by e^700 and more (a slow
+    # passage near a saddle at low rates) neither overflows nor stops the run
+    out, log_out = np.eye(n), 0.0
     first = range(0, len(steps), max(1, len(steps) // starts))
     active: list[int] = []
     props = np.empty((0, *normals.shape[1:]))
-    amplification, best, where = 0.0, normals[0], 0
-    for i, s in enumerate(steps):
-        out = s @ out
+    log_props = np.empty(0)
+    log_amp, best, where = -np.inf, normals[0], 0
+    for i, (s, k) in enumerate(zip(steps, parts, strict=True)):
         if i in first:
             active.append(i)
             props = np.concatenate([props, normals[i][None]])
-        props = s @ props
+            log_props = np.append(log_props, 0.0)
+        for _ in range(k):
+            out = s @ out
+            props = s @ props
+            big = np.sqrt(np.einsum("sij,sij->s", props, props))
+            rescale = big > RESCALE
+            props[rescale] /= big[rescale, None, None]
+            log_props[rescale] += np.log(big[rescale])
+            norm_out = np.linalg.norm(out)
+            if norm_out > RESCALE:
+                out, log_out = out / norm_out, log_out + np.log(norm_out)
         grown = np.einsum("ji,sjk->sik", normals[i + 1], props)
-        norms = np.sqrt(np.einsum("sij,sij->s", grown, grown))
-        j = int(np.argmax(norms))
-        if norms[j] > amplification:
-            amplification, best, where = float(norms[j]), grown[j], active[j]
+        logs = np.log(np.sqrt(np.einsum("sij,sij->s", grown, grown)) + 1e-300) + log_props
+        j = int(np.argmax(logs))
+        if logs[j] > log_amp:
+            log_amp, best, where = float(logs[j]), grown[j], active[j]
     _, _, vt = np.linalg.svd(best)
-    return out, amplification, normals[where] @ vt[0], where
+    return (out * np.exp(min(log_out, MAX_LOG)), float(np.exp(min(log_amp, MAX_LOG))),
+            normals[where] @ vt[0], where)
 
 
 def normal_complements(flows: np.ndarray) -> np.ndarray:

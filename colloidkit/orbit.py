@@ -115,6 +115,18 @@ class OrbitWatch:
             return floquet.multipliers(m, got[0][1], got[-1][1], cycles, amplification, most,
                                        times[where] - t0)
 
+        try:
+            return self._refined(sampled, intervals, cycles)
+        except (np.linalg.LinAlgError, FloatingPointError, ValueError):
+            # growth beyond what floating point holds: no multiplier can be stated (error
+            # 1e300), and the transient growth sends the run on under noise
+            return Multipliers(np.array([1e300]), np.zeros((len(self.basis) - 1, 1)), 1e300,
+                               cycles, 1e300, np.eye(len(self.basis))[0], 0.0)
+
+    @staticmethod
+    def _refined(sampled, intervals: int, cycles: int) -> Multipliers:
+        """``sampled(level)`` from the first level with MIN_SAMPLES per cycle, doubling until two
+        levels agree within MAX_ERROR and the verdict is decisive."""
         first = -3
         while first < MAX_LEVEL and intervals * 2.0 ** first < MIN_SAMPLES * cycles:
             first += 1

@@ -264,7 +264,10 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             t, y = stepper.t, np.array(stepper.y, dtype=float)
             f, inst = evaluate(y)
             if not all_finite(f):
-                raise IntegrationError(f"non-finite rates at t = {t:.6g}")
+                raise IntegrationError(
+                    f"non-finite rates at t = {t:.6g} (potential '{config.potential.kind}', "
+                    f"hydrodynamics '{config.hydrodynamics.kind}', constraint "
+                    f"'{config.constraint.kind}')")
             volume_drift = max(volume_drift, _check_geometry(y[:9].reshape(3, 3), volume0,
                                                              config.hydrodynamics.kind))
             rate_scale = max(rate_scale, abs(inst.shear_rate))
@@ -500,8 +503,8 @@ class _OrbitVerdict:
             stable = stop_reason == "at_rest"
         elif stop_reason == "unstable_orbit":
             stable = False
-        else:
-            stable = None if m is None else True
+        else:  # an orbit whose multipliers could not be computed is not called stable
+            stable = None if m is None or m.error > 1.0 else True
         return {
             "floquet_multipliers": None if m is None else [float(x) for x in m.moduli],
             "floquet_error": None if m is None else m.error,

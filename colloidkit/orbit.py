@@ -116,11 +116,12 @@ class OrbitWatch:
                                        times[where] - t0)
 
         try:
-            return self._refined(sampled, intervals, cycles)
+            with np.errstate(over="raise", invalid="raise"):
+                return self._refined(sampled, intervals, cycles)
         except (np.linalg.LinAlgError, FloatingPointError, ValueError):
             # growth beyond what floating point holds: no multiplier can be stated (error
             # 1e300), and the transient growth sends the run on under noise
-            return Multipliers(np.array([1e300]), np.zeros((len(self.basis) - 1, 1)), 1e300,
+            return Multipliers(np.zeros(0), np.zeros((len(self.basis) - 1, 0)), 1e300,
                                cycles, 1e300, np.eye(len(self.basis))[0], 0.0)
 
     @staticmethod

@@ -300,7 +300,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
                     max_multiplicity=rc.max_period_cycles, closes=closes)
                 if steady is not None:
                     steady = verdict.judge(orbit, boundaries, first, steady, steady_keys,
-                                           rc.steady_tol)
+                                           rc.steady_tol, watch.holding())
                 if steady is not None:
                     break
                 if verdict.noise_wanted:
@@ -398,14 +398,17 @@ class _OrbitVerdict:
     and the stability keys of summary.json.
 
     An orbit is accepted if its Floquet multipliers lie at or below the neutral band around 1
-    and its transient growth between any two phases of a block keeps a perturbation of the
-    stated level (``run.symmetry_breaking``) below AMPLIFIED_LIMIT. An orbit with a multiplier
-    above the band is left by a kick of that level along its unstable Floquet vector. An orbit
-    that is linearly stable but amplifies the level beyond the limit (fcc2's centre line below
-    its stress maximum: ~1e9 within 2% of a cycle) has a basin no real crystal stays in; the
-    run then continues under persistent noise of that level (``colloidkit.noise``) and averages
-    what the noise makes of it. The multipliers of a segment's orbit (the run since its last
-    kick, at period m) are computed once and reused while the window's transient is waited out.
+    and, on a symmetric path (an allowed entry of G held at round-off, ``SymmetryWatch``), its
+    transient growth between any two phases of a block keeps a perturbation of the stated level
+    (``run.symmetry_breaking``) below AMPLIFIED_LIMIT. An orbit with a multiplier above the band
+    is left by a kick of that level along its unstable Floquet vector. A symmetric path that is
+    linearly stable but amplifies the level beyond the limit (fcc2's centre line below its
+    stress maximum: ~1e9 within 2% of a cycle) has a basin no real crystal stays in; the run
+    then continues under persistent noise of that level (``colloidkit.noise``) and averages what
+    the noise makes of it. Off symmetric paths the same growth is that of slow passages near
+    saddles, which fix when a slip happens but not whether: it is reported, not acted on. The
+    multipliers of a segment's orbit (the run since its last kick, at period m) are computed
+    once and reused while the window's transient is waited out.
     """
 
     def __init__(self, level: float) -> None:
@@ -422,21 +425,29 @@ class _OrbitVerdict:
         self.phase_drift: float | None = None  # orbit periods per cycle minus 1 (see judge)
 
     def judge(self, orbit: OrbitWatch, boundaries: list[Boundary], first: int,
-              steady: SteadyState, keys: list[str], tol: float) -> SteadyState | None:
+              steady: SteadyState, keys: list[str], tol: float, symmetric: bool
+              ) -> SteadyState | None:
         """``steady`` with the transient tail added to its uncertainty if its orbit is stable and
         the tail within tol; None otherwise (``unstable`` then says whether to kick)."""
         self.unstable = None
         m = steady.multiplicity
+        a, b = boundaries[-1 - m], boundaries[-1]
+        shift = orbit.closure(a.lattice, b.lattice)[1]  # time per block
+        if m > 1 and _beats(orbit, boundaries[-4:], 10.0 * tol, MAX_SLIP / m):
+            # single cycles already close, each at the same drift of phase: m cycles come back
+            # at another phase of the orbit and are no period (at high rates, where X hardly
+            # changes along the orbit, such blocks look closed); the beat is averaged at m = 1
+            return None
         key = (len(self.escapes), m)
         if key not in self._cache:
-            a, b = boundaries[-1 - m], boundaries[-1]
             self._cache[key] = orbit.block(a.t, a.lattice, b.t, b.lattice, m)
         mult = self._cache[key]
         if not mult.stable:
             self._leave(orbit, mult, mult.vectors[:, 0], "floquet_multiplier", m * math.ceil(
                 math.log(AMPLIFIED_LIMIT / self.level) / math.log(mult.largest)), 0.0)
             return None
-        if mult.amplification * self.level > AMPLIFIED_LIMIT and self.noise_from is None:
+        if (symmetric and mult.amplification * self.level > AMPLIFIED_LIMIT
+                and self.noise_from is None):
             # the deterministic orbit survives only perturbations below ~1/amplification: what a
             # crystal with any persistent disorder does is the run under noise of the level
             self.noise_wanted = True
@@ -445,8 +456,6 @@ class _OrbitVerdict:
         tail = transient_tail(steady, mult.contraction(steady.blocks))
         if not tail_within(steady, tail, keys, tol):
             return None
-        a, b = boundaries[-1 - m], boundaries[-1]
-        shift = orbit.closure(a.lattice, b.lattice)[1]  # time per block
         self.phase_drift = shift / (b.t - a.t)  # orbit periods per block, minus one
         unc = {k: steady.uncertainty[k] + tail[k] for k in steady.uncertainty}
         steady = dataclasses.replace(steady, uncertainty=unc)
@@ -517,6 +526,19 @@ class _OrbitVerdict:
             "noise_from_strain": self.noise_from,
             "rest_growth_rate": None if flowing else self.rest_growth_rate,
         }
+
+
+def _beats(orbit: OrbitWatch, last: list[Boundary], gap: float, slip: float) -> bool:
+    """Whether each of the cycles between ``last`` boundaries closes across the flow within
+    ``gap`` at one common phase drift (within 10%) larger than ``slip`` cycles per cycle."""
+    drifts = []
+    for a, b in zip(last[:-1], last[1:], strict=False):
+        across, shift = orbit.closure(a.lattice, b.lattice)
+        if across > gap:
+            return False
+        drifts.append(shift / (b.t - a.t))
+    mean = float(np.mean(drifts))
+    return abs(mean) > slip and max(abs(d - mean) for d in drifts) <= 0.1 * abs(mean)
 
 
 def averaging_cycle(config: Config, reduced: np.ndarray) -> tuple[float, bool] | None:

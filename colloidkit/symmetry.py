@@ -60,6 +60,11 @@ class SymmetryWatch:
         self._held = np.zeros(self._index.size, dtype=np.bool_)
         self.departure_times: list[float] = []
 
+    def holding(self) -> bool:
+        """Whether a watched entry is held at round-off now: the lattice is on a symmetric path
+        (a mirror-symmetric centre line), where only what breaks the symmetry moves it off."""
+        return bool(self._held.any())
+
     def reset(self) -> None:
         """Forget all holds (after a deliberate kick: what follows is not round-off's doing)."""
         self._streak[:] = 0

@@ -423,6 +423,7 @@ class _OrbitVerdict:
         self.noise_from: float | None = None  # strain at which persistent noise was switched on
         self.noise_wanted = False  # set by judge: switch persistent noise on now
         self.phase_drift: float | None = None  # orbit periods per cycle minus 1 (see judge)
+        self._beating = -1  # the segment (kicks so far) in which single cycles were seen to beat
 
     def judge(self, orbit: OrbitWatch, boundaries: list[Boundary], first: int,
               steady: SteadyState, keys: list[str], tol: float, symmetric: bool
@@ -433,9 +434,9 @@ class _OrbitVerdict:
         m = steady.multiplicity
         a, b = boundaries[-1 - m], boundaries[-1]
         shift = orbit.closure(a.lattice, b.lattice)[1]  # time per block
-        if m > 1 and _beats(orbit, boundaries[-4:], 10.0 * tol, MAX_SLIP / m):
-            # single cycles already close, each at the same drift of phase: m cycles come back
-            # at another phase of the orbit and are no period (at high rates, where X hardly
+        if m > 1 and self._beating == len(self.escapes):
+            # single cycles were found to close at a drifting phase: m cycles come back at
+            # another phase of the orbit and are no period (at high rates, where X hardly
             # changes along the orbit, such blocks look closed); the beat is averaged at m = 1
             return None
         key = (len(self.escapes), m)
@@ -462,6 +463,8 @@ class _OrbitVerdict:
         slip = steady.blocks * abs(self.phase_drift)  # phase lost over the window, in blocks
         if slip > MAX_SLIP / m:
             # the cycle averages beat against the orbit's own period: average whole beats
+            if m == 1:
+                self._beating = len(self.escapes)
             need = m * math.ceil(BEATS / abs(self.phase_drift))
             if len(boundaries) - 1 - first < need:
                 return None
@@ -526,19 +529,6 @@ class _OrbitVerdict:
             "noise_from_strain": self.noise_from,
             "rest_growth_rate": None if flowing else self.rest_growth_rate,
         }
-
-
-def _beats(orbit: OrbitWatch, last: list[Boundary], gap: float, slip: float) -> bool:
-    """Whether each of the cycles between ``last`` boundaries closes across the flow within
-    ``gap`` at one common phase drift (within 10%) larger than ``slip`` cycles per cycle."""
-    drifts = []
-    for a, b in zip(last[:-1], last[1:], strict=False):
-        across, shift = orbit.closure(a.lattice, b.lattice)
-        if across > gap:
-            return False
-        drifts.append(shift / (b.t - a.t))
-    mean = float(np.mean(drifts))
-    return abs(mean) > slip and max(abs(d - mean) for d in drifts) <= 0.1 * abs(mean)
 
 
 def averaging_cycle(config: Config, reduced: np.ndarray) -> tuple[float, bool] | None:

@@ -99,6 +99,9 @@ def main() -> int:
         subprocess.run(["git", "worktree", "add", "--detach", "-q", str(tree), "HEAD"],
                        cwd=ROOT, check=True)
         try:
+            files = sorted({t for m in chosen for t in m.tests})
+            if caught(tree, Mutation("none", "", "", "", tuple(files))):
+                raise SystemExit("the unmutated tree fails these tests; fix that first")
             for m in chosen:
                 original = plant(tree, m)
                 try:

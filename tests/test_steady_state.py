@@ -111,3 +111,13 @@ def test_transient_tail_is_the_geometric_remainder_of_the_block_changes():
     window = tau[-3:]
     assert tail == pytest.approx(np.mean(window - b), rel=1e-9)
     assert transient_tail(s, 0.0)["shear_stress"] == 0.0
+
+
+def test_normal_stress_differences_are_read_with_their_signs():
+    """N1 = S11 - S22 and N2 = S22 - S33 from the time integrals, signs kept (Table I: N2 > 0 for
+    bcc, < 0 for fcc1 and fcc2)."""
+    n = 6
+    s = steady_state(_boundaries(np.full(n, 0.02), np.full(n, 0.013), np.full(n, -0.004)), 3,
+                     1e-3, "shear_stress")
+    assert s.averages["N1"] == pytest.approx(0.013, rel=1e-12)
+    assert s.averages["N2"] == pytest.approx(-0.004, rel=1e-12)

@@ -69,12 +69,21 @@ def test_free_motion_space_is_the_lie_algebra_of_the_allowed_motions(builtin_reg
     assert dims == {"no_normal": 2, "base": 4, "rotating_layers": 6}
 
 
-def test_tangent_product_matches_finite_differences_of_the_nonlinear_cycle_map():
+@pytest.mark.parametrize("path, overrides, tol", [
+    # the zig-zag attractor of fig11 dilute no_normal (exactly periodic: no breathing)
+    ("configs/fig11_dilute_no_normal.yaml", ["flow.shear_rate=0.05"], 1e-3),
+    # bcc dilute under the base constraint: four free motions that do not commute, on an orbit
+    # that beats slowly against the cycle (its multipliers vary along the beat by ~2e-3)
+    ("configs/fcc2_dilute.yaml", ["lattice.kind=bcc", "lattice.phi=0.25", "potential.kappa=3",
+                                  "flow.shear_rate=0.3"], 5e-3),
+])
+def test_tangent_product_matches_finite_differences_of_the_nonlinear_cycle_map(path, overrides,
+                                                                                tol):
+    """The reported multipliers against central differences of the nonlinear map over the
+    last cycle (DOP853 at rtol 1e-11)."""
     from scipy.integrate import solve_ivp
 
-    """On the zig-zag attractor of fig11 dilute no_normal at rate 0.05 (exactly periodic: no
-    breathing, so the orbit's period is the lattice cycle), the last block's multiplier."""
-    cfg = load_config("configs/fig11_dilute_no_normal.yaml", ["flow.shear_rate=0.05"])
+    cfg = load_config(path, overrides)
     result = integrate(cfg)
     assert result.summary["orbit_stable"] is True
     scene, _ = build_scene(cfg)
@@ -97,7 +106,7 @@ def test_tangent_product_matches_finite_differences_of_the_nonlinear_cycle_map()
     reference = floquet.multipliers(m, g0, g1, 1).moduli
     reported = np.array(result.summary["floquet_multipliers"])
     err = result.summary["floquet_error"]
-    assert np.all(np.abs(reported - reference) <= max(err, 1e-3))
+    assert np.all(np.abs(reported - reference) <= max(err, tol))
 
 
 @pytest.mark.parametrize("rate, attractor", [(0.023, 0.0965), (0.05, 0.1358)])

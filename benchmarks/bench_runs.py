@@ -2,15 +2,15 @@
 
 Runs ``configs/fcc2_full.yaml`` at shear rates 0.01 (target <= 10 s) and 1e-4 (target <= 60 s)
 to steady state on one core with the bundled settings, and a baseline measured in the same
-invocation: by default the previous default stiff phase (Radau at 1e-3 x rtol, session 3
-before RKC; at 0.01 the run never turns stiff, so both take the same steps), or the overrides
+invocation: by default the stiff phase the default integrator used before RKC (Radau at
+1e-3 x rtol; at 0.01 the run never turns stiff, so both take the same steps), or the overrides
 given to ``--baseline``.
 
     python benchmarks/bench_runs.py [--rates 0.01 1e-4] [--no-baseline] [--set KEY=VALUE ...]
         [--baseline KEY=VALUE ...]
 
 ``--set`` overrides apply to both the measured runs and the baseline, ``--baseline`` ones to
-the baseline after them. Session 9: ``--set output.timeseries=false --baseline
+the baseline after them; e.g. ``--set output.timeseries=false --baseline
 output.timeseries=true`` measures what recording the time series costs.
 """
 

@@ -162,6 +162,16 @@ def normal_complements(flows: np.ndarray) -> np.ndarray:
     return house[:, :, 1:]
 
 
+def in_basis_of(reference: np.ndarray, lattice: np.ndarray) -> np.ndarray | None:
+    """``lattice`` in the basis of the nearby ``reference``: lattice U^-1 with U the unimodular
+    matrix nearest reference^-1 lattice (an LLL reduction may lie between them); None if no
+    unimodular U is near."""
+    u = np.rint(np.linalg.solve(reference, lattice))
+    if abs(abs(np.linalg.det(u)) - 1.0) > 1e-6:
+        return None
+    return lattice @ np.linalg.inv(u)
+
+
 def closure(basis: np.ndarray, start: np.ndarray, end: np.ndarray, flow: np.ndarray
             ) -> tuple[float, float]:
     """(|dF| across the flow, time shift along it) by which a block fails to close.
@@ -171,10 +181,10 @@ def closure(basis: np.ndarray, start: np.ndarray, end: np.ndarray, flow: np.ndar
     ``start``) is a shift along the orbit, dF = G dt: the lattice came back dt later than the
     block's end, so the orbit's own period is the block's duration minus dt. (inf, 0) if no
     unimodular U is near."""
-    u = np.rint(np.linalg.solve(start, end))
-    if abs(abs(np.linalg.det(u)) - 1.0) > 1e-6:
+    same = in_basis_of(start, end)
+    if same is None:
         return float("inf"), 0.0
-    df = end @ np.linalg.inv(start @ u) - np.eye(3)
+    df = same @ np.linalg.inv(start) - np.eye(3)
     c = coordinates(basis, df)
     rest = df - np.einsum("k,kij->ij", c, basis)  # outside the free motions
     q = normal_complements(np.asarray(flow, float)[None])[0]
@@ -252,13 +262,10 @@ def multipliers(m: np.ndarray, flow: np.ndarray, flow_end: np.ndarray, cycles: i
         return Multipliers(vals[order], vecs[:, order], 0.0, cycles, amplification, amplified,
                            amplified_at)
     error = float(np.linalg.norm(m @ g - np.asarray(flow_end, float)) / norm)
-    g = g / norm
-    q, _ = np.linalg.qr(np.column_stack([g, np.eye(len(g))]))
-    q = q[:, :len(g)] * np.sign(q[:, :1].T @ g)[0]  # first column +g
-    reduced = (q.T @ m @ q)[1:, 1:]
-    vals, vecs = np.linalg.eig(reduced)
+    normal = normal_complements(g[None])[0]  # the quotient by span(g), orthonormally
+    vals, vecs = np.linalg.eig(normal.T @ m @ normal)
     order = np.argsort(-np.abs(vals))
-    return Multipliers(vals[order], q[:, 1:] @ vecs[:, order], error, cycles, amplification,
+    return Multipliers(vals[order], normal @ vecs[:, order], error, cycles, amplification,
                        amplified, amplified_at)
 
 

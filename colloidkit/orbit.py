@@ -19,6 +19,7 @@ import numpy as np
 
 from colloidkit import floquet
 from colloidkit.floquet import Multipliers
+from colloidkit.integrators.interpolate import hermite_interpolate
 
 #: Fewest samples per cycle of the first level tried, the finest level (each step cut into
 #: 2^MAX_LEVEL parts) and the finest division of a step.
@@ -40,6 +41,8 @@ class OrbitWatch:
         self._t: list[float] = []
         self._x: list[np.ndarray] = []
         self._g: list[np.ndarray] = []
+        self._last_closure: tuple[tuple[bytes, bytes] | None, tuple[float, float]] = (
+            None, (0.0, 0.0))
 
     def record(self, t: float, lattice: np.ndarray, gradient: np.ndarray) -> None:
         self._t.append(float(t))
@@ -58,8 +61,13 @@ class OrbitWatch:
         return floquet.coordinates(self.basis, gradient)
 
     def closure(self, x0: np.ndarray, x1: np.ndarray) -> tuple[float, float]:
-        """``floquet.closure`` of a block from lattice x0 to x1 (flow direction at x0)."""
-        return floquet.closure(self.basis, x0, x1, self._coords(self._gradient(x0)))
+        """``floquet.closure`` of a block from lattice x0 to x1 (flow direction at x0); the
+        last answer is kept, as the steady test and the verdict ask about the same block."""
+        key = (x0.tobytes(), x1.tobytes())
+        if self._last_closure[0] != key:
+            self._last_closure = (key, floquet.closure(self.basis, x0, x1,
+                                                       self._coords(self._gradient(x0))))
+        return self._last_closure[1]
 
     def instant(self, lattice: np.ndarray):
         """The scene's ``Instant`` at lattice X."""
@@ -94,7 +102,7 @@ class OrbitWatch:
                 if j == 0:
                     x, g = pts_x[i], pts_g[i]
                 else:
-                    x = _hermite(pts_t[i], pts_x[i], pts_g[i], pts_t[i + 1], pts_x[i + 1],
+                    x = _between(pts_t[i], pts_x[i], pts_g[i], pts_t[i + 1], pts_x[i + 1],
                                  pts_g[i + 1], j / parts)
                     g = self._gradient(x)
                 cache[key] = (self._tangent(x, g), self._coords(g))
@@ -154,15 +162,10 @@ class OrbitWatch:
         return growth, floquet.leading_deformation(self.basis, vector)
 
 
-def _hermite(t0: float, x0: np.ndarray, g0: np.ndarray, t1: float, x1: np.ndarray,
+
+def _between(t0: float, x0: np.ndarray, g0: np.ndarray, t1: float, x1: np.ndarray,
              g1: np.ndarray, s: float) -> np.ndarray:
-    """The lattice at fraction s of the step from (t0, x0) to (t1, x1) by cubic Hermite
-    interpolation with dX/dt = G X, x1 first brought into x0's basis (a reduction may lie
-    between them: x1 = x0' U with U the unimodular matrix nearest x0^-1 x1)."""
-    u = np.rint(np.linalg.solve(x0, x1))
-    x1 = x1 @ np.linalg.inv(u)
-    h = t1 - t0
-    d0, d1 = g0 @ x0 * h, g1 @ x1 * h
-    h00, h10, h01, h11 = (2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2,
-                          s**3 - s**2)
-    return h00 * x0 + h10 * d0 + h01 * x1 + h11 * d1
+    """The lattice at fraction s of the step from (t0, x0) to (t1, x1): cubic Hermite
+    interpolation with dX/dt = G X, x1 first brought into x0's basis."""
+    x1 = floquet.in_basis_of(x0, x1)
+    return hermite_interpolate(t0, x0, g0 @ x0, t1, x1, g1 @ x1, t0 + s * (t1 - t0))

@@ -321,9 +321,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
             if kick_time is not None and t >= kick_time:
                 # leave the orbit where the perturbation grows (see _OrbitVerdict)
                 kick_time = None
-                y = y.copy()
-                y[:9] = ((np.eye(3) + rc.symmetry_breaking * verdict.unstable)
-                         @ y[:9].reshape(3, 3)).ravel()
+                y = _deformed(y, rc.symmetry_breaking * verdict.unstable)
                 first = len(boundaries) - 1 + min(verdict.quiet_cycles, rc.max_cycles // 4)
                 verdict.kicked(t, float(y[9]))
                 watch.reset()  # the departure that follows is the kick's, not round-off's
@@ -351,8 +349,7 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
                 saddle_kicks.append((t, growth))
                 # the kick needs ~ln(1/SADDLE_KICK) e-foldings to grow: do not look before that
                 quiet_until = t + 2.0 * math.log(1.0 / SADDLE_KICK) / growth
-                y = y.copy()
-                y[:9] = ((np.eye(3) + SADDLE_KICK * way_out) @ y[:9].reshape(3, 3)).ravel()
+                y = _deformed(y, SADDLE_KICK * way_out)
                 watch.reset()  # the departure that follows is the kick's, not round-off's
                 f, inst = evaluate(y)
                 stepper = integrator.stepper(rhs, t, y, math.inf, jac=jac)
@@ -391,6 +388,13 @@ def integrate(config: Config, lattice0: np.ndarray | None = None, reg: Registry 
     summary["period_exact"] = period_exact
     summary["noise_kicks"] = 0 if noise is None else noise.kicks
     return RunResult(summary, series.arrays(), y[:9].reshape(3, 3).copy(), steady, boundaries)
+
+
+def _deformed(y: np.ndarray, df: np.ndarray) -> np.ndarray:
+    """The ODE state with its lattice deformed, X -> (I + df) X (the integrals unchanged)."""
+    out = y.copy()
+    out[:9] = ((np.eye(3) + df) @ y[:9].reshape(3, 3)).ravel()
+    return out
 
 
 class _OrbitVerdict:
@@ -432,13 +436,12 @@ class _OrbitVerdict:
         the tail within tol; None otherwise (``unstable`` then says whether to kick)."""
         self.unstable = None
         m = steady.multiplicity
-        a, b = boundaries[-1 - m], boundaries[-1]
-        shift = orbit.closure(a.lattice, b.lattice)[1]  # time per block
         if m > 1 and self._beating == len(self.escapes):
             # single cycles were found to close at a drifting phase: m cycles come back at
             # another phase of the orbit and are no period (at high rates, where X hardly
             # changes along the orbit, such blocks look closed); the beat is averaged at m = 1
             return None
+        a, b = boundaries[-1 - m], boundaries[-1]
         key = (len(self.escapes), m)
         if key not in self._cache:
             self._cache[key] = orbit.block(a.t, a.lattice, b.t, b.lattice, m)
@@ -457,6 +460,7 @@ class _OrbitVerdict:
         tail = transient_tail(steady, mult.contraction(steady.blocks))
         if not tail_within(steady, tail, keys, tol):
             return None
+        shift = orbit.closure(a.lattice, b.lattice)[1]  # time per block
         self.phase_drift = shift / (b.t - a.t)  # orbit periods per block, minus one
         unc = {k: steady.uncertainty[k] + tail[k] for k in steady.uncertainty}
         steady = dataclasses.replace(steady, uncertainty=unc)

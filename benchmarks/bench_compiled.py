@@ -1,4 +1,4 @@
-"""Speed of whole runs with the compiled stage sweeps (``colloidkit.compiled``) against the
+"""Speed of whole runs with the compiled stage sweeps (``colloidkit.core.compiled``) against the
 component-by-component right-hand side, in the same process.
 
 fcc2 full SD, phi = 0.33, kappa = 2 (``configs/fcc2_full.yaml``), a fixed number of cycles at
@@ -18,7 +18,7 @@ from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
-from colloidkit import runner  # noqa: E402
+from colloidkit.engine import runner  # noqa: E402
 from colloidkit.config import load_config  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "fcc2_full.yaml"

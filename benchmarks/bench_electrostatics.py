@@ -18,7 +18,7 @@ import timeit
 
 import numpy as np
 
-from colloidkit.lattice import build, lll_reduce
+from colloidkit.geometry.lattice import build, lll_reduce
 from colloidkit_builtin.electrostatics.debye_huckel import DebyeHuckel
 
 PHI = 0.33
@@ -27,7 +27,7 @@ KAPPAS = (1.0, 2.0, 16.0)
 _COLD = """
 import time
 t0 = time.perf_counter()
-from colloidkit.lattice import build
+from colloidkit.geometry.lattice import build
 from colloidkit_builtin.electrostatics.debye_huckel import DebyeHuckel
 pot = DebyeHuckel(DebyeHuckel.Params(kappa=2.0))
 t1 = time.perf_counter()

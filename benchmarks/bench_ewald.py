@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from colloidkit import lattice as lat
+from colloidkit.geometry import lattice as lat
 from colloidkit_builtin.hydrodynamics import ewald as ew
 
 

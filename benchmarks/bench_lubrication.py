@@ -18,7 +18,7 @@ import numba
 import numpy as np
 from bench_resistance import per_call  # same timing loop; run from benchmarks/
 
-from colloidkit import lattice as lat
+from colloidkit.geometry import lattice as lat
 from colloidkit_builtin.hydrodynamics.stokesian import lubrication_tables
 from colloidkit_builtin.hydrodynamics.stokesian_kernels import (
     far_field_scalars_into,

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from colloidkit import lattice as lat
+from colloidkit.geometry import lattice as lat
 from colloidkit_builtin.hydrodynamics import ewald
 from colloidkit_builtin.hydrodynamics.stokesian import (
     Stokesian,

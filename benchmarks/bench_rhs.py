@@ -19,9 +19,9 @@ import numpy as np
 from bench_resistance import per_call  # same timing loop; run from benchmarks/
 
 from colloidkit.config import parse_config
-from colloidkit.runner import build_scene
-from colloidkit.simulation import Instant, shear_viscosity
-from colloidkit.tensors import BASIS, VEC5
+from colloidkit.engine.runner import build_scene
+from colloidkit.geometry.tensors import BASIS, VEC5
+from colloidkit.model.scene import Instant, shear_viscosity
 from colloidkit_builtin.hydrodynamics import stokesian_kernels as kern
 from colloidkit_builtin.hydrodynamics.ewald import grand_mobility
 from colloidkit_builtin.hydrodynamics.stokesian import lubrication_tables

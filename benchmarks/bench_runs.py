@@ -24,7 +24,7 @@ from pathlib import Path
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 from colloidkit.config import load_config  # noqa: E402
-from colloidkit.runner import integrate  # noqa: E402
+from colloidkit.engine.runner import integrate  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "fcc2_full.yaml"
 TARGETS = {0.01: 10.0, 1e-4: 60.0}

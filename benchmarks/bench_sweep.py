@@ -19,8 +19,8 @@ from pathlib import Path
 
 import yaml
 
-from colloidkit.reproduce import BASE_SCENE
-from colloidkit.sweep import plan, run_sweep, warm_kernels
+from colloidkit.workflows.sweep import plan, run_sweep, warm_kernels
+from colloidkit_studies.reproduce import BASE_SCENE
 
 
 def time_sweep(points: int, low: float, high: float, workers: int, root: Path) -> float:

@@ -18,7 +18,8 @@ import click
 
 from colloidkit import __version__
 from colloidkit.config import ConfigError, json_schema, load_config
-from colloidkit.io import (
+from colloidkit.core.registry import PluginError, registry
+from colloidkit.io.files import (
     InconsistentRun,
     OutputError,
     jsonable,
@@ -26,7 +27,6 @@ from colloidkit.io import (
     write_failed_run,
     write_run,
 )
-from colloidkit.registry import PluginError, registry
 
 EXIT_BAD_INPUT = 2
 EXIT_RUN_FAILED = 3
@@ -40,8 +40,8 @@ def _fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
 def _load(config_path: str, overrides: tuple[str, ...], check_models: bool = False):
     """The validated config, or exit 2 with the message; ``check_models`` also evaluates the
     models at the initial lattice (``properties.check_models``)."""
-    from colloidkit.properties import ModelError
-    from colloidkit.properties import check_models as check
+    from colloidkit.workflows.properties import ModelError
+    from colloidkit.workflows.properties import check_models as check
 
     try:
         config = load_config(config_path, list(overrides))
@@ -77,7 +77,7 @@ def run(config_path: str, overrides: tuple[str, ...], out_dir: str | None, force
     """Run one configuration to steady state; write summary.json, timeseries.h5, config."""
     from tqdm import tqdm
 
-    from colloidkit.runner import RunFailed, run
+    from colloidkit.engine.runner import RunFailed, run
 
     config = _load(config_path, overrides, check_models=True)
     out = Path(out_dir or config.output.dir or Path("runs") / f"{Path(config_path).stem}-"
@@ -163,7 +163,7 @@ def plugins(as_json: bool) -> None:
 def properties(config_path: str, overrides: tuple[str, ...], with_yield: bool, rel_tol: float,
                as_json: bool) -> None:
     """Static properties of the configured lattice (G0, V, n<xF>, R_TE, ...)."""
-    from colloidkit.properties import static_properties, yield_stress
+    from colloidkit.workflows.properties import static_properties, yield_stress
 
     config = _load(config_path, overrides, check_models=True)
     t0 = time.perf_counter()
@@ -191,7 +191,7 @@ def sweep(sweep_path: str, workers: int | None, scheduler: str | None) -> None:
 
     SIGINT (Ctrl-C) or SIGTERM stops the workers at once; results.csv then lists the finished
     runs and the exit status is 128 + the signal number."""
-    from colloidkit.sweep import SweepError, SweepInterrupted, run_sweep
+    from colloidkit.workflows.sweep import SweepError, SweepInterrupted, run_sweep
 
     t0 = time.perf_counter()
     try:
@@ -211,7 +211,7 @@ def sweep(sweep_path: str, workers: int | None, scheduler: str | None) -> None:
 @click.argument("path", metavar="RUN_OR_SWEEP_DIR", type=click.Path(exists=True, file_okay=False))
 def plot(path: str) -> None:
     """Make the figures that apply to a run or sweep directory (PNG + the data as CSV)."""
-    from colloidkit.plots import plot_directory
+    from colloidkit.plots.figures import plot_directory
 
     try:
         figures = plot_directory(Path(path))
@@ -222,39 +222,6 @@ def plot(path: str) -> None:
 
 
 @cli.command()
-@click.option("--quick", is_flag=True, help="reduced version (a few rates, phi = 0.33 only)")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
-              help="output directory (default: runs/reproduce or runs/reproduce-quick)")
-@workers_option
-def reproduce(quick: bool, out_dir: str | None, workers: int | None) -> None:
-    """Regenerate the paper's tables and figures; write a report beside the paper's numbers."""
-    from colloidkit.reproduce import reproduce as run_reproduction
-
-    out = Path(out_dir or ("runs/reproduce-quick" if quick else "runs/reproduce"))
-    command = "colloidkit reproduce" + (" --quick" if quick else "") + f" --out {out}"
-    path = run_reproduction(out, quick=quick, workers=workers, command=command)
-    click.echo(f"wrote {path}")
-
-
-@cli.command()
-@click.option("--quick", is_flag=True,
-              help="pipeline check: 3 angles, 4 rates, far-field hydrodynamics, few cycles")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
-              help="output directory (default: runs/beyond or runs/beyond-quick)")
-@click.option("--workers", type=click.IntRange(min=1), default=None,
-              help="local processes (default: one per core)")
-def beyond(quick: bool, out_dir: str | None, workers: int | None) -> None:
-    """Orientation map, polycrystal bounds and stress hysteresis beyond the paper."""
-    from colloidkit.beyond import beyond as run_beyond
-
-    out = Path(out_dir or ("runs/beyond-quick" if quick else "runs/beyond"))
-    command = "colloidkit beyond" + (" --quick" if quick else "") + f" --out {out}"
-    path = run_beyond(out, quick=quick, workers=workers, command=command,
-                      progress=lambda msg: click.echo(msg, err=True))
-    click.echo(f"wrote {path}")
-
-
-@cli.command()
 @click.argument("run_dir", metavar="RUN_DIR", type=click.Path(exists=True, file_okay=False))
 @click.option("--block", type=click.IntRange(min=1), default=3, show_default=True,
               help="n: export an n x n x n block")
@@ -262,7 +229,7 @@ def beyond(quick: bool, out_dir: str | None, workers: int | None) -> None:
               help="keep every k-th stored step")
 def export(run_dir: str, block: int, every: int) -> None:
     """Export the lattice trajectory as extended XYZ (OVITO, ASE, VMD read it)."""
-    from colloidkit.export import export_xyz
+    from colloidkit.io.export import export_xyz
 
     if not (Path(run_dir) / "timeseries.h5").exists():
         _fail(f"{run_dir}: no timeseries.h5 (run with output.timeseries: true)")
@@ -283,7 +250,7 @@ def export(run_dir: str, block: int, every: int) -> None:
 def convergence(config_path: str, overrides: tuple[str, ...], out_dir: str | None,
                 workers: int | None, window: int) -> None:
     """Work-precision study: error of the averages against run time for every numerical knob."""
-    from colloidkit.convergence import study
+    from colloidkit.workflows.convergence import study
 
     _load(config_path, overrides)
     out = Path(out_dir or Path("runs") / f"convergence-{Path(config_path).stem}")

@@ -35,8 +35,8 @@ from pydantic import (
     model_validator,
 )
 
-from colloidkit import lattice as lat
-from colloidkit.registry import PluginError, Registry, registry
+from colloidkit.core.registry import PluginError, Registry, registry
+from colloidkit.geometry import lattice as lat
 
 PLUGIN_SECTIONS = {
     "potential": "potential",
@@ -198,7 +198,7 @@ class RunConfig(_Section):
     @field_validator("steady_keys")
     @classmethod
     def _known_keys(cls, keys: list[str] | None) -> list[str] | None:
-        from colloidkit.analysis import SUMMARY_KEYS
+        from colloidkit.model.summary import SUMMARY_KEYS
 
         if keys is not None:
             if not keys:

@@ -19,9 +19,9 @@ import time
 
 import numpy as np
 
-from colloidkit.analysis import window_averages
+from colloidkit.analysis.steady_state import window_averages
 from colloidkit.config import load_config
-from colloidkit.runner import integrate
+from colloidkit.engine.runner import integrate
 
 
 def main() -> None:

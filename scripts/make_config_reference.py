@@ -19,9 +19,9 @@ from pathlib import Path
 from typing import Any
 
 from colloidkit.config import PLUGIN_SECTIONS, json_schema
-from colloidkit.interfaces import Params
-from colloidkit.registry import ENTRY_POINT_GROUP, Registry, build_registry
-from colloidkit.sweep import SWEEP_FILE_KEYS
+from colloidkit.core.interfaces import Params
+from colloidkit.core.registry import ENTRY_POINT_GROUP, Registry, build_registry
+from colloidkit.workflows.sweep import SWEEP_FILE_KEYS
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "config_reference.md"
 HEADER = """\
@@ -126,7 +126,7 @@ out: ../../runs/fcc2_full_ablation
 
 
 def sweep_section() -> list[str]:
-    """The sweep-file format: every key of ``colloidkit.sweep.SWEEP_FILE_KEYS`` and an example."""
+    """The sweep-file format: every key of ``workflows.sweep.SWEEP_FILE_KEYS`` and an example."""
     rows = ["| key | meaning |", "|---|---|"]
     rows += [f"| `{key}` | {_text(text)} |" for key, text in SWEEP_FILE_KEYS.items()]
     intro = textwrap.fill(

@@ -9,7 +9,7 @@ import importlib
 import numpy as np
 import pytest
 
-from colloidkit.registry import build_registry
+from colloidkit.core.registry import build_registry
 
 BUILTIN_MODULES = {
     "colloidkit:electrostatics": "colloidkit_builtin.electrostatics.plugin",

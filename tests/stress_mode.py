@@ -5,7 +5,7 @@ from the config), so comparing that with the imposed value cannot fail. What the
 is (a) the time series, evaluated at every stored step by the component-by-component right-hand
 side (``Scene.instant``), where S12(t) must equal the imposed stress, and (b) the time integrals
 of the ODE state, to which every integrator stage contributes (in compiled code when a plugin
-offers it, ``colloidkit.compiled``): eta = <S12> / <rate> from them, so eta <rate> is the
+offers it, ``colloidkit.core.compiled``): eta = <S12> / <rate> from them, so eta <rate> is the
 computed mean stress and must equal it too. Both hold to round-off for every hydrodynamics.
 """
 

@@ -11,8 +11,8 @@ import yaml
 from matplotlib.container import BarContainer, ErrorbarContainer
 from matplotlib.text import Text
 
-from colloidkit import plots
-from colloidkit.sweep import run_sweep
+from colloidkit.plots.figures import figures as plots
+from colloidkit.workflows.sweep import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 KINDS = ["dilute", "far_field", "stokesian"]

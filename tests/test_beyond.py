@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from colloidkit import polycrystal as pc
-from colloidkit.beyond import QUICK, beyond
 from colloidkit.cli import cli
+from colloidkit_studies import polycrystal as pc
+from colloidkit_studies.beyond import QUICK, beyond
 
 FIGURES = ("orientation_map", "flow_curves", "critical_stresses", "polycrystal", "hysteresis")
 

@@ -7,9 +7,8 @@ import dataclasses
 import re
 from pathlib import Path
 
+import claims
 import pytest
-
-from colloidkit import claims
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = {name: value for name, value in vars(claims).items()
@@ -24,7 +23,7 @@ def _words(text: str) -> str:
 def test_claim_is_printed_in_its_document(name):
     claim = CLAIMS[name]
     assert _words(claim.text) in _words((ROOT / claim.doc).read_text(encoding="utf-8")), (
-        f"{name}: {claim.doc} no longer says {claim.text!r}; update colloidkit/claims.py "
+        f"{name}: {claim.doc} no longer says {claim.text!r}; update tests/claims.py "
         "and the document together")
 
 

@@ -1,4 +1,4 @@
-"""The compiled state rate (``colloidkit.compiled``, built in: ``hydrodynamics.fused``) gives
+"""The compiled state rate (``colloidkit.core.compiled``, built in: ``hydrodynamics.fused``) gives
 bit for bit what the component-by-component path gives, and the steppers that sweep their
 stages in it take exactly the same steps."""
 
@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from colloidkit.config import parse_config
+from colloidkit.engine.runner import build_scene
 from colloidkit.integrators.rk import CashKarpStepper, add_combination
 from colloidkit.integrators.rkc import RKCStepper, chebyshev_coefficients, chebyshev_stage
-from colloidkit.runner import build_scene
 from colloidkit_builtin.hydrodynamics.stokesian import OverlapError
 
 SCENE = {
@@ -148,7 +148,7 @@ def test_only_the_builtin_lattice_sum_and_ewald_pairs_compile(builtin_registry):
 
 
 def test_a_nonlinear_constraint_keeps_the_component_path(builtin_registry):
-    from colloidkit.simulation import linear_relaxation_basis
+    from colloidkit.model.scene import linear_relaxation_basis
     from colloidkit_builtin.constraints.allowed_motions import Base
 
     class Squared(Base):

@@ -69,7 +69,7 @@ def test_basis_lattice_is_rescaled_to_phi(base_config, builtin_registry):
     base_config["lattice"] = {"kind": "basis", "vectors": [[3, 0, 0], [0, 3, 0], [0, 0, 3]],
                               "phi": 0.2}
     cfg = parse_config(base_config, builtin_registry)
-    from colloidkit.lattice import volume_fraction
+    from colloidkit.geometry.lattice import volume_fraction
 
     assert volume_fraction(cfg.lattice.initial_basis()) == pytest.approx(0.2)
 

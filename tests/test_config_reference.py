@@ -36,7 +36,7 @@ def test_reference_lists_every_builtin_kind_and_every_section():
 def test_reference_gives_every_sweep_file_key_and_a_valid_example(tmp_path):
     import yaml
 
-    from colloidkit.sweep import SWEEP_FILE_KEYS, plan
+    from colloidkit.workflows.sweep import SWEEP_FILE_KEYS, plan
 
     script = _script()
     text = script.PAGE.read_text()

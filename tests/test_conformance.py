@@ -1,14 +1,14 @@
-"""The conformance suite (``colloidkit.testing``) passes on every built-in plugin and on the
-example third-party plugin, and catches what it claims to catch."""
+"""The conformance suite (``colloidkit.conformance``) passes on every built-in plugin
+and on the example third-party plugin, and catches what it claims to catch."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from colloidkit import testing
-from colloidkit.interfaces import Constraint, Hydrodynamics, Potential
-from colloidkit.lattice import build
+from colloidkit.core import conformance as testing
+from colloidkit.core.interfaces import Constraint, Hydrodynamics, Potential
+from colloidkit.geometry.lattice import build
 
 #: Tight cutoffs: a truncated sum jumps by ~tolerance x V when a point crosses r_cut, and the
 #: finite differences divide that by h^2.

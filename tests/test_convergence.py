@@ -7,7 +7,13 @@ import json
 
 import yaml
 
-from colloidkit.convergence import LONG_WINDOW, NEVER_STEADY, response_error, settings, study
+from colloidkit.workflows.convergence import (
+    LONG_WINDOW,
+    NEVER_STEADY,
+    response_error,
+    settings,
+    study,
+)
 
 SCENE = {
     "lattice": {"kind": "fcc2", "phi": 0.33, "perturbation": 1e-3, "seed": 1},

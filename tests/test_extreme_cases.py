@@ -14,9 +14,9 @@ import pytest
 from stress_mode import HYDRODYNAMICS, assert_meets_imposed_stress
 
 from colloidkit.config import parse_config
-from colloidkit.reference import table_ii_row
-from colloidkit.runner import build_components, integrate, run
-from colloidkit.simulation import shear_viscosity
+from colloidkit.engine.runner import build_components, integrate, run
+from colloidkit.model.scene import shear_viscosity
+from colloidkit_studies.reference import table_ii_row
 
 SCENE = {
     "lattice": {"kind": "fcc2", "phi": 0.33, "perturbation": 1e-3, "seed": 1},
@@ -114,7 +114,7 @@ def _yield_reference(builtin_registry, hydrodynamics) -> float:
         return BCC_DILUTE_YIELD
     if hydrodynamics == "stokesian":
         return table_ii_row("bcc", 0.33, 2.0)["tau_sy"]
-    from colloidkit.properties import yield_stress
+    from colloidkit.workflows.properties import yield_stress
 
     data = copy.deepcopy(SCENE)
     data.update(lattice={**SCENE["lattice"], "kind": "bcc"},
@@ -222,8 +222,8 @@ def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):
     the kernels (session 5: Cash-Karp 0.018218 -> 0.018488), 6-cycle means by ~0.1%. Measured
     (sessions 4 / 5 code): auto -2.2% / -1.1%, tightened Radau -1.9% / -2.4%, Radau at factor 1
     -13.2% / -13.0%."""
-    from colloidkit.analysis import window_averages
-    from colloidkit.runner import integrate
+    from colloidkit.analysis.steady_state import window_averages
+    from colloidkit.engine.runner import integrate
 
     def mean_stress(integrator, cycles=6):
         data = copy.deepcopy(SCENE)

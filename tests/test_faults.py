@@ -27,7 +27,7 @@ DEADLINE_S = 300.0
 FAULT_PLUGIN = '''
 import multiprocessing, os, signal
 import numpy as np
-from colloidkit.hookspecs import hookimpl
+from colloidkit.core.hookspecs import hookimpl
 from colloidkit_builtin.electrostatics.debye_huckel import DebyeHuckel
 
 
@@ -338,8 +338,8 @@ def _lock_waiters(path):
 
 def test_a_point_being_computed_elsewhere_is_waited_for_not_recomputed(tmp_path):
     from colloidkit.config import parse_config
-    from colloidkit.io import write_run
-    from colloidkit.sweep import plan
+    from colloidkit.io.files import write_run
+    from colloidkit.workflows.sweep import plan
 
     path = tmp_path / "s.yaml"
     path.write_text(yaml.safe_dump({"base": QUICK, "out": "out",
@@ -513,7 +513,7 @@ def test_run_into_a_directory_holding_other_files_is_refused_not_emptied(tmp_pat
 
 
 def test_plugin_whose_commands_fail_to_register_does_not_break_the_others(tmp_path):
-    source = ("from colloidkit.hookspecs import hookimpl\n\n"
+    source = ("from colloidkit.core.hookspecs import hookimpl\n\n"
               "@hookimpl\ndef colloidkit_register_commands(cli):\n"
               "    raise RuntimeError('badcmd: no commands today')\n")
     _distribution(tmp_path / "site", "badcmd", source)

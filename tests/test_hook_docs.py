@@ -1,4 +1,4 @@
-"""docs/hooks.md documents every hook of colloidkit.hookspecs with its exact signature."""
+"""docs/hooks.md documents every hook of colloidkit.core.hookspecs with its exact signature."""
 
 from __future__ import annotations
 
@@ -6,13 +6,13 @@ import inspect
 import re
 from pathlib import Path
 
-from colloidkit import hookspecs
+from colloidkit.core import hookspecs
 
 HOOKS_PAGE = Path(__file__).resolve().parents[1] / "docs" / "hooks.md"
 
 
 def hook_signatures() -> dict[str, str]:
-    """name -> 'name(param, ...)' for every pluggy hook specification in colloidkit.hookspecs."""
+    """name -> 'name(param, ...)' for every hook specification in colloidkit.core.hookspecs."""
     out = {}
     for name, fn in inspect.getmembers(hookspecs, inspect.isfunction):
         if hasattr(fn, f"{hookspecs.PROJECT}_spec"):

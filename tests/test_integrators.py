@@ -11,7 +11,7 @@ from pydantic import ValidationError
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from colloidkit import hookspecs
+from colloidkit.core import hookspecs
 from colloidkit.integrators import (
     Auto,
     CashKarp,

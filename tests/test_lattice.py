@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from colloidkit import lattice as lat
+from colloidkit.geometry import lattice as lat
 
 EXPECTED_PERIOD = {"fcc1": np.sqrt(1.5), "fcc2": 3 / np.sqrt(2), "bcc": np.sqrt(1.5), "sc": 1.0,
                    "bcc_cubic": 2.0, "fcc_cubic": 2.0}
@@ -34,7 +34,7 @@ def test_close_packed_lattices_have_conventions_geometry():
 
 
 def test_fcc1_and_fcc2_are_one_crystal_rotated_30_degrees_about_e2():
-    from colloidkit.tensors import rotation_about_e2
+    from colloidkit.geometry.tensors import rotation_about_e2
 
     x1, x2 = lat.build("fcc1", 0.3), lat.build("fcc2", 0.3)
     q = rotation_about_e2(np.deg2rad(30))
@@ -119,8 +119,8 @@ def test_x3_series_matches_layer_frame_row_by_row(kind, constraint):
     reductions) gives layer_frame's x3 row by row; at a near-tie (x3 on a cell edge) either of
     the two equally short representatives may come out."""
     from colloidkit.config import parse_config
-    from colloidkit.io import x3_in_cell
-    from colloidkit.runner import integrate
+    from colloidkit.engine.runner import integrate
+    from colloidkit.io.files import x3_in_cell
 
     config = parse_config({
         "lattice": {"kind": kind, "phi": 0.33, "perturbation": 1e-3, "seed": 1},

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from conftest import random_unimodular
 
-from colloidkit import lattice as lat
-from colloidkit.lattice_kernels import cell_volume, shortest_vector_length
+from colloidkit.geometry import lattice as lat
+from colloidkit.geometry.lattice_kernels import cell_volume, shortest_vector_length
 
 
 @pytest.mark.parametrize("kind", lat.NAMED_KINDS)

@@ -7,7 +7,7 @@ import sys
 SCRIPT = r"""
 import json, sys
 from colloidkit.config import parse_config
-from colloidkit.runner import integrate
+from colloidkit.engine.runner import integrate
 cfg = parse_config({
     "lattice": {"kind": "fcc1", "phi": 0.3},
     "potential": {"kind": "debye_huckel", "kappa": 2.0},

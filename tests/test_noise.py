@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from colloidkit.config import parse_config
-from colloidkit.noise import StrainNoise, strain_kick
-from colloidkit.runner import integrate
-from colloidkit.simulation import linear_relaxation_basis
+from colloidkit.engine.noise import StrainNoise, strain_kick
+from colloidkit.engine.runner import integrate
+from colloidkit.model.scene import linear_relaxation_basis
 
 SCENE = {
     "lattice": {"kind": "fcc2", "phi": 0.33, "perturbation": 1e-3, "seed": 1},

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from colloidkit import floquet
+from colloidkit.analysis import floquet
 from colloidkit.config import load_config
-from colloidkit.runner import build_scene, integrate
-from colloidkit.simulation import relaxation_images
+from colloidkit.engine.runner import build_scene, integrate
+from colloidkit.model.scene import relaxation_images
 
 
 def _rotating_frame_system(n_samples: int):

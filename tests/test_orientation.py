@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from colloidkit import lattice as lat
 from colloidkit.config import ConfigError, parse_config
-from colloidkit.runner import run
-from colloidkit.tensors import rotation_about_e2
+from colloidkit.engine.runner import run
+from colloidkit.geometry import lattice as lat
+from colloidkit.geometry.tensors import rotation_about_e2
 
 PHI = 0.33
 MIRROR_E3 = np.diag([1.0, 1.0, -1.0])

@@ -13,13 +13,13 @@ from click.testing import CliRunner
 from conftest import BASE_CONFIG
 from matplotlib.text import Text
 
-from colloidkit import plots
 from colloidkit.cli import cli
 from colloidkit.config import load_config, parse_config
-from colloidkit.io import write_run
-from colloidkit.properties import static_properties
-from colloidkit.runner import build_components, integrate
-from colloidkit.sweep import run_sweep
+from colloidkit.engine.runner import build_components, integrate
+from colloidkit.io.files import write_run
+from colloidkit.plots.figures import figures as plots
+from colloidkit.workflows.properties import static_properties
+from colloidkit.workflows.sweep import run_sweep
 
 FCC1 = {**BASE_CONFIG, "lattice": {"kind": "fcc1", "phi": 0.33, "perturbation": 1e-3, "seed": 1},
         "flow": {"mode": "rate", "shear_rate": 0.5}}

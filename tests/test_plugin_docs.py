@@ -56,7 +56,7 @@ def test_the_plugins_own_tests_pass_including_the_conformance_suite(plugin_dir):
 
 
 def test_the_hooks_register_both_models(plugin_dir):
-    code = ("import my_models.plugin as m; from colloidkit.registry import build_registry; "
+    code = ("import my_models.plugin as m; from colloidkit.core.registry import build_registry; "
             "r = build_registry({'my-models:my_models': m}); "
             "print(r.names('potential'), r.names('hydrodynamics'), r.broken)")
     done = _python(["-c", code], plugin_dir)

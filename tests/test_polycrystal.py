@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from colloidkit.polycrystal import (
+from colloidkit_studies.polycrystal import (
     Grain,
     fold_angle,
     mixture_fraction,

@@ -3,7 +3,7 @@
 import pytest
 
 from colloidkit.config import parse_config
-from colloidkit.properties import static_properties
+from colloidkit.workflows.properties import static_properties
 
 
 @pytest.mark.parametrize("kind, kappa, stable", [("bcc", 2.0, True), ("bcc", 3.0, True),
@@ -21,7 +21,7 @@ def test_relaxed_hessian_flags_bcc_instability_above_kappa_3_3(base_config, buil
 def test_properties_report_the_cycle_the_run_averages_over(base_config, builtin_registry):
     """fcc2 repeats after a strain of 3/sqrt(2) (CONVENTIONS.md); a basis with layers normal to
     e2 but no lattice row along e1 gets the nominal cycle the run will use, marked inexact."""
-    from colloidkit.runner import integrate
+    from colloidkit.engine.runner import integrate
 
     props = static_properties(parse_config(base_config, builtin_registry), builtin_registry)
     assert props["averaging_cycle"] == pytest.approx(3 / 2**0.5, rel=1e-12)

@@ -8,7 +8,7 @@ from click.testing import CliRunner
 
 from colloidkit.cli import cli
 from colloidkit.config import parse_config
-from colloidkit.properties import static_properties
+from colloidkit.workflows.properties import static_properties
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -4,9 +4,9 @@ import types
 
 import pytest
 
-from colloidkit.hookspecs import hookimpl
-from colloidkit.interfaces import Potential
-from colloidkit.registry import PluginError, build_registry, registry
+from colloidkit.core.hookspecs import hookimpl
+from colloidkit.core.interfaces import Potential
+from colloidkit.core.registry import PluginError, build_registry, registry
 
 
 def test_builtin_models_come_from_entry_points():

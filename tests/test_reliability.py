@@ -11,10 +11,10 @@ import pytest
 import yaml
 from conftest import BASE_CONFIG
 
-from colloidkit import lattice as lat
 from colloidkit.config import parse_config
-from colloidkit.io import OutputError, prepare_output_dir
-from colloidkit.runner import RunFailed, integrate
+from colloidkit.engine.runner import RunFailed, integrate
+from colloidkit.geometry import lattice as lat
+from colloidkit.io.files import OutputError, prepare_output_dir
 
 
 def ck(*args, **kw):
@@ -56,7 +56,7 @@ def announce_and_wait():
         signal.pause()
 
 if stage == "cycle":
-    import colloidkit.runner as runner
+    import colloidkit.engine.runner as runner
     real = runner.steady_state
     def steady_state(*args, **kwargs):
         announce_and_wait()
@@ -115,7 +115,7 @@ def test_run_killed_mid_way_leaves_no_half_written_files_and_reruns(tmp_path, st
 
 def test_nan_during_integration_is_a_clear_error_with_partial_series(base_config,
                                                                      builtin_registry):
-    from colloidkit.runner import build_scene
+    from colloidkit.engine.runner import build_scene
 
     config = parse_config(base_config, builtin_registry)
     scene, _ = build_scene(config, builtin_registry)
@@ -128,7 +128,7 @@ def test_nan_during_integration_is_a_clear_error_with_partial_series(base_config
         return (v, s * np.nan) if calls["n"] > 200 else (v, s)
 
     scene.potential.energy_and_stress = failing
-    import colloidkit.runner as runner
+    import colloidkit.engine.runner as runner
 
     real = runner.build_scene
     runner.build_scene = lambda *a, **k: (scene, real(*a, **k)[1])
@@ -142,7 +142,7 @@ def test_nan_during_integration_is_a_clear_error_with_partial_series(base_config
 
 
 def test_hydrodynamics_plugin_failing_at_run_time_names_itself(base_config, builtin_registry):
-    from colloidkit.interfaces import Hydrodynamics
+    from colloidkit.core.interfaces import Hydrodynamics
 
     class Broken(Hydrodynamics):
         name = "broken_hydro"

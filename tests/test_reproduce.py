@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from claims import ETA_INF, YIELD_STRESS
 
-from colloidkit.claims import ETA_INF, YIELD_STRESS
-from colloidkit.reference import paper_tables, table_ii_row
-from colloidkit.reproduce import (
+from colloidkit_studies.reference import paper_tables, table_ii_row
+from colloidkit_studies.reproduce import (
     REDUCED_KEYS,
     Critical,
     Curve,

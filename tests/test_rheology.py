@@ -5,7 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from colloidkit.rheology import plateau, refine_extremum, shear_thinning_bounds, stress_extrema
+from colloidkit.analysis.rheology import (
+    plateau,
+    refine_extremum,
+    shear_thinning_bounds,
+    stress_extrema,
+)
 
 
 def carreau(rate, eta0=4.4, eta_inf=2.25, lam=100.0):
@@ -55,7 +60,7 @@ def test_refine_smooth_maximum():
 
 
 def test_anomaly_means_stress_falls_somewhere():
-    from colloidkit.rheology import has_anomaly
+    from colloidkit.analysis.rheology import has_anomaly
 
     rates = np.array([1e-3, 3e-3, 1e-2])
     assert has_anomaly(rates, np.array([0.053, 0.007, 0.024]))  # falls from the first point
@@ -64,8 +69,8 @@ def test_anomaly_means_stress_falls_somewhere():
 
 def _quasi_periodic_boundaries(ncycles: int):
     """Cycles of length 1 with tau(t) = 1 + 0.1 sin(t/2) + 0.05 sin(sqrt(2) t): mean 1."""
-    from colloidkit.analysis import Boundary
-    from colloidkit.simulation import NQ
+    from colloidkit.analysis.steady_state import Boundary
+    from colloidkit.model.scene import NQ
 
     bounds = []
     for c in range(ncycles + 1):
@@ -80,7 +85,7 @@ def _quasi_periodic_boundaries(ncycles: int):
 
 
 def test_weighted_average_of_quasi_periodic_cycles_beats_the_plain_window():
-    from colloidkit.analysis import weighted_averages, window_averages
+    from colloidkit.analysis.steady_state import weighted_averages, window_averages
 
     errors = []
     for n in (80, 160, 240):
@@ -94,7 +99,7 @@ def test_weighted_average_of_quasi_periodic_cycles_beats_the_plain_window():
 
 
 def test_unsteady_averages_use_the_second_half_with_a_conservative_spread():
-    from colloidkit.analysis import unsteady_averages
+    from colloidkit.analysis.steady_state import unsteady_averages
 
     avg, unc, ncyc = unsteady_averages(_quasi_periodic_boundaries(160))
     assert ncyc == 80

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from colloidkit import lattice as lat
 from colloidkit.config import parse_config
-from colloidkit.runner import build_scene
+from colloidkit.engine.runner import build_scene
+from colloidkit.geometry import lattice as lat
 
 
 def _scene(base_config, registry, **flow):
@@ -85,7 +85,7 @@ def test_basis_choice_does_not_change_the_rates(base_config, builtin_registry):
 
 
 def test_error_budget_components_and_integration_estimate(base_config, builtin_registry):
-    from colloidkit.runner import run
+    from colloidkit.engine.runner import run
 
     base_config["flow"] = {"mode": "rate", "shear_rate": 0.5}
     base_config["lattice"] = {"kind": "fcc1", "phi": 0.3, "perturbation": 1e-3}
@@ -112,7 +112,7 @@ def test_stress_free_sliding_leaves_no_lateral_external_stress(base_config, buil
 
 
 def test_ensemble_over_kicks_reports_mean_and_spread(base_config, builtin_registry):
-    from colloidkit.runner import run
+    from colloidkit.engine.runner import run
 
     base_config["flow"] = {"mode": "rate", "shear_rate": 0.3}
     base_config["lattice"] = {"kind": "fcc2", "phi": 0.3, "perturbation": 0.05, "seed": 4}
@@ -138,7 +138,7 @@ def test_ensemble_without_a_kick_is_refused(base_config, builtin_registry):
 
 def test_ensemble_members_differ_by_their_noise_without_a_kick(base_config, builtin_registry):
     """lattice.seed also seeds lattice.noise, so noise alone makes the members distinct."""
-    from colloidkit.runner import run
+    from colloidkit.engine.runner import run
 
     base_config["flow"] = {"mode": "rate", "shear_rate": 0.3}
     base_config["lattice"] = {"kind": "fcc2", "phi": 0.3, "perturbation": 0.0, "seed": 4,
@@ -154,7 +154,7 @@ def test_ensemble_members_differ_by_their_noise_without_a_kick(base_config, buil
                                   {"mode": "stress", "shear_stress": 0.05}])
 def test_state_rate_is_G_X_then_the_quadrature_rates_in_their_order(base_config,
                                                                     builtin_registry, flow):
-    from colloidkit.simulation import QUADRATURES
+    from colloidkit.model.scene import QUADRATURES
 
     scene = _scene(base_config, builtin_registry, **flow)
     x = _distorted()
@@ -174,7 +174,7 @@ def test_state_rate_is_G_X_then_the_quadrature_rates_in_their_order(base_config,
 
 def test_unrecorded_time_series_keeps_first_and_last_state_and_the_same_averages(
         base_config, builtin_registry):
-    from colloidkit.runner import integrate
+    from colloidkit.engine.runner import integrate
 
     results = {}
     for record in (True, False):

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from colloidkit.analysis import Boundary, steady_state
+from colloidkit.analysis.steady_state import Boundary, steady_state
 from colloidkit.config import ConfigError, parse_config
-from colloidkit.simulation import QUADRATURES
+from colloidkit.model.scene import QUADRATURES
 
 INDEX = {name: i for i, name in enumerate(QUADRATURES)}
 
@@ -102,7 +102,7 @@ def test_block_spread_alone_gives_the_standard_error_of_the_block_means():
 def test_transient_tail_is_the_geometric_remainder_of_the_block_changes():
     """Block means approaching b geometrically, b_j = b + c mu^j: each block's change times
     mu / (1 - mu) is its distance from b, so the tail is the mean of those distances."""
-    from colloidkit.analysis import transient_tail
+    from colloidkit.analysis.steady_state import transient_tail
 
     mu, c, b = 0.5, 1e-3, 1.0
     tau = b + c * mu ** np.arange(8)

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from colloidkit.config import ConfigError
-from colloidkit.sweep import SweepError, plan, run_sweep, slowest_first, sweep_lock
+from colloidkit.workflows.sweep import SweepError, plan, run_sweep, slowest_first, sweep_lock
 
 BASE = {
     "lattice": {"kind": "fcc1", "phi": 0.3, "perturbation": 1e-3, "seed": 1},
@@ -78,7 +78,7 @@ def test_sweep_writes_tidy_table_and_resumes_without_recomputing(tmp_path):
 _KILLED_SWEEP = """
 import os, signal, sys
 from concurrent.futures import Executor, Future
-from colloidkit.sweep import run_sweep
+from colloidkit.workflows.sweep import run_sweep
 
 real_replace = os.replace
 finished = []
@@ -119,7 +119,7 @@ def test_sweep_killed_mid_way_resumes_losing_nothing(tmp_path):
 def test_second_sweep_into_a_locked_directory_fails_clearly(tmp_path):
     out = tmp_path / "locked"
     with sweep_lock(out):
-        code = ("from pathlib import Path; from colloidkit.sweep import sweep_lock\n"
+        code = ("from pathlib import Path; from colloidkit.workflows.sweep import sweep_lock\n"
                 f"with sweep_lock(Path({str(out)!r})): pass")
         res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
         assert res.returncode != 0 and "in use by another sweep" in res.stderr

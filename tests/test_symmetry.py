@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from colloidkit.symmetry import DEPARTURE_LEVEL, HOLD_FLOOR, SymmetryWatch, watched_entries
+from colloidkit.engine.symmetry import DEPARTURE_LEVEL, HOLD_FLOOR, SymmetryWatch, watched_entries
 
 LATERAL = np.zeros((3, 3), dtype=bool)
 LATERAL[2, 1] = True
@@ -61,7 +61,7 @@ def test_scale_makes_the_floor_relative():
 
 
 def test_watched_entries_are_the_constraints_allowed_motions(builtin_registry):
-    from colloidkit.simulation import linear_relaxation_basis
+    from colloidkit.model.scene import linear_relaxation_basis
 
     constraint = builtin_registry.get("constraint", "base")()
     mask = watched_entries(linear_relaxation_basis(constraint))

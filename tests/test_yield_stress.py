@@ -4,13 +4,13 @@ full Stokesian dynamics, against the paper's Table II; controlled-stress runs be
 with every hydrodynamics, checked from the stresses the runs computed (``stress_mode``)."""
 
 import pytest
+from claims import YIELD_STRESS
 from stress_mode import HYDRODYNAMICS, assert_meets_imposed_stress
 
-from colloidkit.claims import YIELD_STRESS
 from colloidkit.config import parse_config
-from colloidkit.properties import yield_stress
-from colloidkit.reference import table_ii_row
-from colloidkit.runner import integrate
+from colloidkit.engine.runner import integrate
+from colloidkit.workflows.properties import yield_stress
+from colloidkit_studies.reference import table_ii_row
 
 # (lattice, phi, kappa, constraint, tau_sy) from CONVENTIONS.md, "Static yield stress ..."; the
 # default suite takes phi = 0.33, kappa = 2 for each lattice and one row each of kappa != 2,

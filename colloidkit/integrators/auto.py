@@ -20,7 +20,7 @@ The rule (after Hairer & Wanner, Solving ODEs II, sec. IV.2, and DOPRI5's stiffn
   Jacobian) at the run's rtol 1e-6 biased the time-averaged stress by -12% at rate 1e-4 and
   -15% at 1e-5 (docs/accuracy.md). RKC agrees with Cash-Karp alone over the first cycles
   (within their ~1% spread) at 2.5-7x fewer evaluations, but not over hundreds: those slips
-  grow out of round-off (``colloidkit.symmetry``), and at rate 1e-4 the long-time mean stress
+  grow out of round-off (``colloidkit.engine.symmetry``), and at rate 1e-4 the long-time mean stress
   with RKC at rtol 1e-6 is 1.7% below that of Cash-Karp alone, which RKC reaches only at
   rtol <= 1e-8 or max_step <= 10 (docs/accuracy.md, "Slips seeded by round-off").
 * ``radau`` and ``bdf`` run at ``stiff_tolerance_factor`` times rtol and atol (default 1e-3):
@@ -40,11 +40,11 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
+from colloidkit.core.interfaces import Integrator
 from colloidkit.integrators.base import RHS, BaseStepper, IntegratorParams, stepper_options
 from colloidkit.integrators.rk import CashKarpStepper
 from colloidkit.integrators.rkc import RKCStepper
 from colloidkit.integrators.stiff import BDFStepper, RadauStepper, ScipyStepper
-from colloidkit.interfaces import Integrator
 
 #: h*rho above this fraction of the stability boundary is a stiff verdict.
 STIFF_FRACTION = 0.9

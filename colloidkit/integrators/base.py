@@ -14,8 +14,8 @@ import numba
 import numpy as np
 from pydantic import Field
 
+from colloidkit.core.interfaces import Params, Stepper
 from colloidkit.integrators.errors import IntegrationError
-from colloidkit.interfaces import Params, Stepper
 
 RHS = Callable[[float, np.ndarray], np.ndarray]
 

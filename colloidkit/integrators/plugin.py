@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from colloidkit.hookspecs import hookimpl
+from colloidkit.core.hookspecs import hookimpl
+from colloidkit.core.interfaces import Integrator
 from colloidkit.integrators.auto import Auto
 from colloidkit.integrators.rk import CashKarp, DormandPrince
 from colloidkit.integrators.rkc import RKC
 from colloidkit.integrators.stiff import BDF, LSODA, Radau
-from colloidkit.interfaces import Integrator
 
 
 @hookimpl

@@ -24,7 +24,8 @@ import numba
 import numpy as np
 from pydantic import Field
 
-from colloidkit.compiled import CompiledRate
+from colloidkit.core.compiled import CompiledRate
+from colloidkit.core.interfaces import Integrator
 from colloidkit.integrators.base import (
     RHS,
     BaseStepper,
@@ -33,7 +34,6 @@ from colloidkit.integrators.base import (
     scaled_error_norm,
     stepper_options,
 )
-from colloidkit.interfaces import Integrator
 
 #: Consecutive rejections within one step before giving up.
 MAX_REJECTIONS = 100

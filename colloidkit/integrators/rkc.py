@@ -26,6 +26,7 @@ from collections.abc import Callable
 import numba
 import numpy as np
 
+from colloidkit.core.interfaces import Integrator
 from colloidkit.integrators.base import (
     RHS,
     BaseStepper,
@@ -35,7 +36,6 @@ from colloidkit.integrators.base import (
     stepper_options,
 )
 from colloidkit.integrators.rk import MIN_RELATIVE_STEP
-from colloidkit.interfaces import Integrator
 
 #: Damping of the Chebyshev stability polynomial, w0 = 1 + DAMPING / s^2.
 DAMPING = 2.0 / 13.0

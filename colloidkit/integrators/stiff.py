@@ -15,6 +15,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from colloidkit.core.interfaces import Integrator
 from colloidkit.integrators.base import (
     RHS,
     BaseStepper,
@@ -22,7 +23,6 @@ from colloidkit.integrators.base import (
     all_finite,
     stepper_options,
 )
-from colloidkit.interfaces import Integrator
 
 Jacobian = Callable[[float, np.ndarray], np.ndarray]
 

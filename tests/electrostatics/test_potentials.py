@@ -12,7 +12,7 @@ from conftest import random_unimodular
 from pydantic import ValidationError
 from scipy.linalg import expm
 
-from colloidkit.lattice import build, lll_reduce, nearest_neighbour_distance
+from colloidkit.geometry.lattice import build, lll_reduce, nearest_neighbour_distance
 from colloidkit_builtin.electrostatics import plugin
 from colloidkit_builtin.electrostatics.debye_huckel import DebyeHuckel
 from colloidkit_builtin.electrostatics.derjaguin import Derjaguin

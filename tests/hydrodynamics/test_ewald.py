@@ -9,10 +9,10 @@ import math
 
 import numpy as np
 import pytest
+from claims import EWALD_SPLITTING, EWALD_SPLITTING_TRICLINIC
 
-from colloidkit import lattice as lat
-from colloidkit.claims import EWALD_SPLITTING, EWALD_SPLITTING_TRICLINIC
-from colloidkit.tensors import BASIS
+from colloidkit.geometry import lattice as lat
+from colloidkit.geometry.tensors import BASIS
 from colloidkit_builtin.hydrodynamics import ewald as ew
 
 M0 = ew.SINGLE_DIAG

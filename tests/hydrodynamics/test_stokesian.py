@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
+from claims import PRIMITIVE_CONVENTIONAL
 
-from colloidkit import lattice as lat
-from colloidkit.claims import PRIMITIVE_CONVENTIONAL
-from colloidkit.simulation import shear_viscosity
-from colloidkit.tensors import rotate_mat5, rotation_about_e2
+from colloidkit.geometry import lattice as lat
+from colloidkit.geometry.tensors import rotate_mat5, rotation_about_e2
+from colloidkit.model.scene import shear_viscosity
 from colloidkit_builtin.hydrodynamics.ewald import pair_mobility
 from colloidkit_builtin.hydrodynamics.stokesian import (
     FarField,

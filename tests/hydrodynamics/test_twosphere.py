@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.special import zeta
 
-from colloidkit.tensors import BASIS
+from colloidkit.geometry.tensors import BASIS
 from colloidkit_builtin.hydrodynamics.twosphere import (
     SCALAR_NAMES,
     asymptotic_scalars,

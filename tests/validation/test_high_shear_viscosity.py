@@ -8,11 +8,11 @@ limit. The mean distortion of the lattice relaxes on the electrostatic time eta/
 """
 
 import pytest
+from claims import ETA_INF
 
-from colloidkit.claims import ETA_INF
 from colloidkit.config import parse_config
-from colloidkit.reference import table_ii_row
-from colloidkit.runner import integrate
+from colloidkit.engine.runner import integrate
+from colloidkit_studies.reference import table_ii_row
 
 MATCHING = [("fcc2", 0.05), ("fcc2", 0.20), ("fcc2", 0.33), ("bcc", 0.33)]
 # At phi >= 0.40 the straight fcc2 path passes a base particle at a gap of ~0.02 a; full SD gives

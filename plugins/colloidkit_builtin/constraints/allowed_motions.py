@@ -24,7 +24,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from colloidkit.interfaces import Constraint, Params
+from colloidkit.core.interfaces import Constraint, Params
 
 
 class ConstraintParams(Params):

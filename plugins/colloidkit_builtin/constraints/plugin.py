@@ -1,6 +1,6 @@
 """Registers the built-in constraints through the public hook."""
 
-from colloidkit.hookspecs import hookimpl
+from colloidkit.core.hookspecs import hookimpl
 
 
 @hookimpl

@@ -43,7 +43,7 @@ import numba
 import numpy as np
 from pydantic import Field
 
-from colloidkit.interfaces import Params, Potential
+from colloidkit.core.interfaces import Params, Potential
 
 #: Pair-function codes understood by the compiled driver.
 DEBYE_HUCKEL = 0

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from colloidkit.hookspecs import hookimpl
+from colloidkit.core.hookspecs import hookimpl
 
 
 @hookimpl

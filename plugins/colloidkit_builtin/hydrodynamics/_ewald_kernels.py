@@ -2,8 +2,8 @@
 
 Units: sphere radius a = 1, viscosity mu = 1.  Generalised velocity per particle
 (U, Omega, -E) and generalised force (F, T, D = -S) on the fluid, 11 components each, with
-symmetric-traceless tensors as 5-vectors in the orthonormal basis ``colloidkit.tensors.BASIS``
-(passed in as the array ``basis``, shape (5, 3, 3)).
+symmetric-traceless tensors as 5-vectors in the orthonormal basis
+``colloidkit.geometry.tensors.BASIS`` (passed in as the array ``basis``, shape (5, 3, 3)).
 
 Every coupling of the far-field model is a constant-coefficient differential operator L applied
 to the scalar B(r) = r/(8 pi) (Oseen tensor G = (I lap - grad grad) B).  Beenakker's splitting

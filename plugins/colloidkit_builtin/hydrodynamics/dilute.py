@@ -1,15 +1,15 @@
 """Dilute hydrodynamics: no hydrodynamic interactions, n S = 5 phi E (Einstein).
 
 R_TE = 2 (1 + 5 phi / 2) P, the constant isotropic resistance of the paper's Fig. 11 ablation;
-in the 5x5 basis of ``colloidkit.tensors`` this is a multiple of the identity.
+in the 5x5 basis of ``colloidkit.geometry.tensors`` this is a multiple of the identity.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from colloidkit.interfaces import Hydrodynamics, Params
-from colloidkit.lattice import volume_fraction
+from colloidkit.core.interfaces import Hydrodynamics, Params
+from colloidkit.geometry.lattice import volume_fraction
 
 
 class DiluteParams(Params):

@@ -4,7 +4,7 @@ Conventions (docs/ewald.md, reference/CONVENTIONS.md "Hydrodynamics"): radius a 
 Per particle the generalised velocity is v = (U - U_inf [3], Omega - Omega_inf [3], -E_inf [5]) and
 the generalised force f = (F [3], T [3], -S [5]), with F, T exerted by the particle on the fluid and
 S the Batchelor stresslet; 5-vectors are symmetric-traceless tensors in
-``colloidkit.tensors.BASIS``.
+``colloidkit.geometry.tensors.BASIS``.
 Vectors of length 11N are particle-major.  ``v = M f``; the isolated sphere has
 M = diag(1/(6 pi) I3, 1/(8 pi) I3, 3/(20 pi) I5).
 
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import erfc
 
-from colloidkit.tensors import BASIS
+from colloidkit.geometry.tensors import BASIS
 
 from . import _ewald_kernels as _k
 

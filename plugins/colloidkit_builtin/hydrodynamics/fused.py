@@ -1,9 +1,9 @@
 """Compiled state rate of a lattice-sum potential with Ewald hydrodynamics (far field or full
-Stokesian dynamics), and the stage sweeps built on it (``colloidkit.compiled``).
+Stokesian dynamics), and the stage sweeps built on it (``colloidkit.core.compiled``).
 
 One call evaluates what ``Scene.instant`` computes component by component: the lattice sums
 (``electrostatics.kernels.converged_sum``), R_TE (``stokesian_kernels``) and the flow algebra
-(``colloidkit.instant_kernels.linear_flow_response``), with the same functions on the same
+(``colloidkit.model.flow_kernels.linear_flow_response``), with the same functions on the same
 arrays, so dy/dt is identical to the last bit. ``args`` = (potential, ewald, lubricated,
 lubrication, relaxation_basis, stress_controlled, control): the potential's (code, kappa,
 log tolerance, tail coefficients), the X-independent Ewald arguments, whether the lubrication
@@ -18,11 +18,11 @@ import warnings
 import numba
 import numpy as np
 
-from colloidkit.compiled import CompiledRate
-from colloidkit.instant_kernels import linear_flow_response
+from colloidkit.core.compiled import CompiledRate
 from colloidkit.integrators.base import all_finite
 from colloidkit.integrators.rk import add_combination
 from colloidkit.integrators.rkc import chebyshev_stage
+from colloidkit.model.flow_kernels import linear_flow_response
 from colloidkit_builtin.electrostatics.kernels import converged_sum
 from colloidkit_builtin.hydrodynamics.stokesian import ORIGIN, OverlapError, lubrication_tables
 from colloidkit_builtin.hydrodynamics.stokesian_kernels import (
@@ -33,7 +33,7 @@ from colloidkit_builtin.hydrodynamics.stokesian_kernels import (
 
 @numba.njit(cache=True)
 def state_rate(y: np.ndarray, args: tuple) -> np.ndarray:
-    """dy/dt for y = [X.ravel(), Q] (``colloidkit.simulation``); OverlapError on contact."""
+    """dy/dt for y = [X.ravel(), Q] (``colloidkit.model.scene``); OverlapError on contact."""
     potential, ewald, lubricated, lubrication, basis, stress_controlled, control = args
     code, kappa, log_tol, coef = potential
     x = np.ascontiguousarray(y[:9]).reshape(3, 3)

@@ -4,7 +4,7 @@ Importing this module is cheap: each model's heavy kernels are imported by the m
 when it is built, so a dilute run never touches the Stokesian code.
 """
 
-from colloidkit.hookspecs import hookimpl
+from colloidkit.core.hookspecs import hookimpl
 
 
 @hookimpl

@@ -14,7 +14,7 @@ vanishes where the far-field model is exact. Conventions: v = (U - U_inf, Omega 
 Particles are force- and torque-free, so the stresslet is S = (R_EE - R_Eu R_uu^-1 R_uE) E_inf,
 the Schur complement over the translational and rotational velocities u. The bulk stress
 resistance of eq. 11 is R_TE = 2 I + (1/V_cell) sum_ab S_ab (5x5 on the basis of
-``colloidkit.tensors``). With one particle per cell (the paper's case) every particle moves
+``colloidkit.geometry.tensors``). With one particle per cell (the paper's case) every particle moves
 affinely and only the torque-free condition is active (forces vanish by inversion symmetry).
 """
 
@@ -25,7 +25,7 @@ import functools
 import numpy as np
 from pydantic import Field
 
-from colloidkit.interfaces import Hydrodynamics, Params
+from colloidkit.core.interfaces import Hydrodynamics, Params
 
 #: Far-field two-body scalar table: uniform grid in s from 2 to FF_S_MAX.
 FF_S_MAX = 16.0

@@ -3,7 +3,8 @@
 Units: viscosity 1, sphere radius a = 1.  Per particle the generalized velocity is
 v = (U - U∞(x) [3], Ω - Ω∞ [3], -E∞ [5]) and the generalized force is f = (F [3], T [3], -S [5]),
 with F, T exerted by the particle on the fluid and S the (Batchelor) stresslet, 5-vectors in the
-orthonormal basis `colloidkit.tensors.BASIS`.  f = R v, ordered [sphere 1: U Ω E, sphere 2: U Ω E],
+orthonormal basis `colloidkit.geometry.tensors.BASIS`.
+f = R v, ordered [sphere 1: U Ω E, sphere 2: U Ω E],
 R symmetric positive definite; as s → ∞, R → diag(6π I3, 8π I3, (20/3)π I5) per sphere.
 
 This is K&K's grand resistance matrix (their (F, T, S) = R (U∞-U, Ω∞-Ω, E∞) with hydrodynamic
@@ -28,7 +29,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from colloidkit.tensors import BASIS
+from colloidkit.geometry.tensors import BASIS
 
 __all__ = [
     "add_sphere_one_blocks",

@@ -6,7 +6,7 @@ its numba kernels are imported inside the hook.
 
 from __future__ import annotations
 
-from colloidkit.hookspecs import hookimpl
+from colloidkit.core.hookspecs import hookimpl
 
 
 @hookimpl

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from colloidkit.interfaces import Params, Potential
+from colloidkit.core.interfaces import Params, Potential
 from pydantic import Field
 
 from colloidkit_dlvo.kernels import SPHERE_VOLUME, continuum_constant, lattice_sum, screened_cutoff

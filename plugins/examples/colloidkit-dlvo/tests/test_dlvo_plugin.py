@@ -11,10 +11,10 @@ import sys
 import numpy as np
 import pytest
 import yaml
-from colloidkit import testing
 from colloidkit.config import ConfigError, parse_config
-from colloidkit.lattice import build
-from colloidkit.registry import registry
+from colloidkit.core import conformance as testing
+from colloidkit.core.registry import registry
+from colloidkit.geometry.lattice import build
 
 from colloidkit_dlvo.kernels import hamaker_bracket, screened, switch
 from colloidkit_dlvo.potential import DLVO

@@ -30,8 +30,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from colloidkit import lattice as lat
-from colloidkit.io import atomic_path, write_text
+from colloidkit.geometry import lattice as lat
+from colloidkit.io.files import atomic_path, write_text
 
 #: Swept columns that are the curve's axis, not a property of the curve.
 FLOW_AXES = ("flow.shear_rate", "flow.shear_stress", "flow.mode")
@@ -143,7 +143,7 @@ def load_run(path: Path) -> RunData:
     config hashes."""
     import h5py
 
-    from colloidkit.io import check_run_files
+    from colloidkit.io.files import check_run_files
 
     check_run_files(path)
     summary = json.loads((path / "summary.json").read_text())
@@ -416,7 +416,7 @@ def run_figures(run: RunData) -> list[Plot]:
         plots.append(trajectory_figure(run, layer))
         if run.config_path.exists():
             from colloidkit.config import load_config
-            from colloidkit.runner import build_components
+            from colloidkit.engine.runner import build_components
 
             potential = build_components(load_config(run.config_path))[0]
             plots.append(energy_figure(run, layer, potential))
@@ -746,7 +746,7 @@ def collapse_scales(rows: list[SweepRow],
 def static_modulus(config_path: Path) -> float:
     """G0 of a run's resolved config, as ``colloidkit properties`` reports it."""
     from colloidkit.config import load_config
-    from colloidkit.properties import static_properties
+    from colloidkit.workflows.properties import static_properties
 
     return float(static_properties(load_config(config_path))["G0"])
 

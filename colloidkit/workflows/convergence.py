@@ -33,8 +33,8 @@ from pathlib import Path
 from typing import Any
 
 from colloidkit.config import apply_overrides, apply_settings, parse_config, read_yaml
-from colloidkit.io import write_json, write_text
-from colloidkit.sweep import RunSpec, local_pool, run_chain, sweep_lock
+from colloidkit.io.files import write_json, write_text
+from colloidkit.workflows.sweep import RunSpec, local_pool, run_chain, sweep_lock
 
 REFERENCE = {
     "integrator.rtol": 1e-10, "integrator.atol": 1e-13, "potential.tolerance": 1e-14,
@@ -166,7 +166,7 @@ def _pareto(out: Path, rows: list[dict]) -> Path:
 def _plot(out: Path, rows: list[dict], config_path: str | Path, window: int) -> Path:
     from matplotlib.figure import Figure
 
-    from colloidkit.io import atomic_path
+    from colloidkit.io.files import atomic_path
 
     fig = Figure(figsize=(7, 5))
     ax = fig.add_subplot()

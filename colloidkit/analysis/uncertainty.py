@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 
-from colloidkit.analysis import SUMMARY_KEYS
+from colloidkit.model.summary import SUMMARY_KEYS
 
 #: Summary keys that are stresses or viscosities (truncation errors apply to them).
 STRESS_LIKE = ("shear_stress", "viscosity", "viscosity_hydrodynamic", "viscosity_electrostatic",

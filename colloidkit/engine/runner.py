@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from colloidkit import __version__
-from colloidkit import lattice as lat
-from colloidkit.analysis import (
-    SUMMARY_KEYS,
+from colloidkit.analysis.floquet import Multipliers, leading_deformation
+from colloidkit.analysis.orbit import OrbitWatch
+from colloidkit.analysis.steady_state import (
     Boundary,
     SteadyState,
     beat_window,
@@ -31,16 +31,16 @@ from colloidkit.analysis import (
     transient_tail,
 )
 from colloidkit.config import Config, ConfigError
-from colloidkit.floquet import Multipliers, leading_deformation
+from colloidkit.core.registry import Registry, registry
+from colloidkit.engine.noise import StrainNoise
+from colloidkit.engine.symmetry import SymmetryWatch, watched_entries
+from colloidkit.geometry import lattice as lat
+from colloidkit.geometry.lattice_kernels import cell_volume, shortest_vector_length
 from colloidkit.integrators.base import all_finite
 from colloidkit.integrators.errors import IntegrationError
 from colloidkit.integrators.interpolate import hermite_interpolate
-from colloidkit.lattice_kernels import cell_volume, shortest_vector_length
-from colloidkit.noise import StrainNoise
-from colloidkit.orbit import OrbitWatch
-from colloidkit.registry import Registry, registry
-from colloidkit.simulation import NQ, Scene, relaxation_images, shear_viscosity
-from colloidkit.symmetry import SymmetryWatch, watched_entries
+from colloidkit.model.scene import NQ, Scene, relaxation_images, shear_viscosity
+from colloidkit.model.summary import SUMMARY_KEYS
 
 #: Stored per accepted step in the time series.
 SERIES_FIELDS = ("t", "strain", "X", "S", "shear_rate", "viscosity", "viscosity_hydrodynamic",
@@ -408,11 +408,11 @@ class _OrbitVerdict:
     is left by a kick of that level along its unstable Floquet vector. A symmetric path that is
     linearly stable but amplifies the level beyond the limit (fcc2's centre line below its
     stress maximum: ~1e9 within 2% of a cycle) has a basin no real crystal stays in; the run
-    then continues under persistent noise of that level (``colloidkit.noise``) and averages what
-    the noise makes of it. Off symmetric paths the same growth is that of slow passages near
-    saddles, which fix when a slip happens but not whether: it is reported, not acted on. The
-    multipliers of a segment's orbit (the run since its last kick, at period m) are computed
-    once and reused while the window's transient is waited out.
+    then continues under persistent noise of that level (``colloidkit.engine.noise``) and
+    averages what the noise makes of it. Off symmetric paths the same growth is that of slow
+    passages near saddles, which fix when a slip happens but not whether: it is reported, not
+    acted on. The multipliers of a segment's orbit (the run since its last kick, at period m)
+    are computed once and reused while the window's transient is waited out.
     """
 
     def __init__(self, level: float) -> None:
@@ -575,7 +575,7 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
         out["period_multiplicity"] = steady.multiplicity
     elif flowing and len(boundaries) >= 3:
         # not converged (flagged below): weighted average of the second half of the run
-        from colloidkit.analysis import unsteady_averages
+        from colloidkit.analysis.steady_state import unsteady_averages
         averages, spread, ncyc = unsteady_averages(boundaries)
         window_start = boundaries[len(boundaries) - 1 - ncyc].t
         out.update(averages)
@@ -645,7 +645,7 @@ def _summary(config: Config, steady: SteadyState | None, boundaries: list[Bounda
 
 def run(config: Config, lattice0: np.ndarray | None = None, reg: Registry | None = None,
         progress: Callable[[int, int], None] | None = None) -> RunResult:
-    """``integrate`` plus the error budget (``colloidkit.uncertainty``) in the summary.
+    """``integrate`` plus the error budget (``colloidkit.analysis.uncertainty``) in the summary.
 
     With ``run.error_estimate: true`` the scene is integrated a second time at tolerances
     reduced tenfold; the difference is the integration component of the uncertainty.
@@ -654,7 +654,7 @@ def run(config: Config, lattice0: np.ndarray | None = None, reg: Registry | None
     ``ensemble`` component (a lattice that picks different orbits from different kicks shows
     it here, where one run's cycle spread cannot).
     """
-    from colloidkit import uncertainty as unc
+    from colloidkit.analysis import uncertainty as unc
 
     result = integrate(config, lattice0, reg, progress)
     s = result.summary
@@ -692,7 +692,7 @@ def _check_initial_stability(config: Config, summary: dict, reg: Registry | None
     """Record the lowest relaxed-Hessian eigenvalue of the unkicked initial lattice and flag a
     mechanically unstable one (CONVENTIONS.md: bcc at phi = 0.33 for kappa >~ 3.3): its flow
     describes a crystal that would not survive at rest."""
-    from colloidkit.properties import relaxed_hessian
+    from colloidkit.analysis.statics import relaxed_hessian
 
     potential = build_components(config, reg)[0]
     lowest = float(np.linalg.eigvalsh(

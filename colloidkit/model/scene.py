@@ -20,10 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from colloidkit import instant_kernels as kernels
-from colloidkit.compiled import CompiledRate
-from colloidkit.interfaces import Constraint, Hydrodynamics, Potential
-from colloidkit.tensors import BASIS, VEC5
+from colloidkit.core.compiled import CompiledRate
+from colloidkit.core.interfaces import Constraint, Hydrodynamics, Potential
+from colloidkit.geometry.tensors import BASIS, VEC5
+from colloidkit.model import flow_kernels as kernels
 
 #: Time integrals carried in the ODE state, in this order.
 QUADRATURES = ("strain", "S11", "S22", "S33", "S12", "S13", "S23", "T12", "tau_el", "W", "Phi")
@@ -54,8 +54,8 @@ def linear_relaxation_basis(constraint: Constraint) -> np.ndarray | None:
     """``relaxation_images`` of the constraint, or None if it is not linear on symmetric
     traceless tensors (checked on two fixed test tensors).
 
-    The plugin contract (``colloidkit.testing``) asks for a linear relaxation; a linear one is
-    then evaluated inside the compiled flow kernel, a nonlinear one by calling it.
+    The plugin contract (``colloidkit.conformance``) asks for a linear relaxation; a
+    linear one is then evaluated inside the compiled flow kernel, a nonlinear one by calling it.
     """
     basis = relaxation_images(constraint)
     for weights in (np.array([0.3, -1.1, 0.7, 0.2, -0.5]), np.array([1e3, 2.0, -5e2, 1.0, 7.0])):
@@ -98,7 +98,7 @@ class Scene:
     mode: str  # "rate" or "stress"
     control: float  # shear rate or shear stress
     rhs_evals: int = 0
-    #: the same state rate in compiled code, if a plugin offers one (``colloidkit.compiled``)
+    #: the same state rate in compiled code, if a plugin offers one (``colloidkit.core.compiled``)
     compiled: CompiledRate | None = None
 
     def __post_init__(self) -> None:

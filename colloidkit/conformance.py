@@ -33,9 +33,9 @@ from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 
-from colloidkit.interfaces import Constraint, Hydrodynamics, Potential
-from colloidkit.lattice import build, lll_reduce
-from colloidkit.tensors import BASIS, rotate_mat5, rotation_about_e2
+from colloidkit.core.interfaces import Constraint, Hydrodynamics, Potential
+from colloidkit.geometry.lattice import build, lll_reduce
+from colloidkit.geometry.tensors import BASIS, rotate_mat5, rotation_about_e2
 
 #: fcc2 = FCC1_TO_FCC2 @ fcc1 exactly (same basis vectors): a -30 degree rotation about e2.
 FCC1_TO_FCC2 = rotation_about_e2(-np.pi / 6.0)
@@ -179,7 +179,7 @@ def check_potential(potential: Potential, lattices: Mapping[str, np.ndarray] | N
                     rtol_stress: float = 1e-6, rtol_modulus: float = 1e-5) -> None:
     """Every Potential check on every lattice (default ``standard_lattices()``)."""
     if not isinstance(potential, Potential):
-        raise AssertionError(f"{potential!r} is not a colloidkit.interfaces.Potential")
+        raise AssertionError(f"{potential!r} is not a colloidkit.core.interfaces.Potential")
     lattices = standard_lattices() if lattices is None else lattices
     for seed, (name, x) in enumerate(lattices.items()):
         check_stress_is_energy_derivative(potential, x, name, rtol=rtol_stress, seed=seed)
@@ -255,7 +255,7 @@ def check_hydrodynamics(hydro: Hydrodynamics, lattices: Mapping[str, np.ndarray]
                         *, rtol: float = 1e-9) -> None:
     """Every Hydrodynamics check on every lattice (default ``standard_lattices()``)."""
     if not isinstance(hydro, Hydrodynamics):
-        raise AssertionError(f"{hydro!r} is not a colloidkit.interfaces.Hydrodynamics")
+        raise AssertionError(f"{hydro!r} is not a colloidkit.core.interfaces.Hydrodynamics")
     lattices = standard_lattices() if lattices is None else lattices
     for seed, (name, x) in enumerate(lattices.items()):
         check_resistance_matrix(hydro, x, name)
@@ -278,7 +278,7 @@ def check_constraint(constraint: Constraint,
     only the structural facts are checked.
     """
     if not isinstance(constraint, Constraint):
-        raise AssertionError(f"{constraint!r} is not a colloidkit.interfaces.Constraint")
+        raise AssertionError(f"{constraint!r} is not a colloidkit.core.interfaces.Constraint")
     rng = np.random.default_rng(seed)
     label = f"{type(constraint).__name__} ({getattr(constraint, 'name', '?')!r})"
     tensors = [random_traceless(rng) for _ in range(samples)]

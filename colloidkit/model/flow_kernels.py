@@ -1,8 +1,8 @@
 """numba kernels of one right-hand-side evaluation (the algebra of eqs. 8, 11-13 and 17).
 
-Pure functions on arrays; ``colloidkit.simulation.Scene.instant`` calls them around the
+Pure functions on arrays; ``colloidkit.model.scene.Scene.instant`` calls them around the
 plugins (potential, hydrodynamics, constraint). Tensors are 3x3, 5-vectors and 5x5 maps use
-the orthonormal basis of ``colloidkit.tensors``.
+the orthonormal basis of ``colloidkit.geometry.tensors``.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from colloidkit.tensors import VEC5
+from colloidkit.geometry.tensors import VEC5
 
 _VEC5 = np.ascontiguousarray(VEC5)
 #: 5-vector of sym(e1 e2^T), the unit simple shear.
@@ -78,7 +78,7 @@ def flow_response(resistance: np.ndarray, nxf: np.ndarray, relaxation: np.ndarra
     ``control`` is the shear rate, or with ``stress_controlled`` the shear stress S12 (S is
     affine in the rate, so the rate meeting it is found exactly).
     Returns (rate, G, S, T, Phi = T:E, dV/dt = -n<xF>:E, dy/dt), dy/dt of the ODE state
-    y = [X.ravel(), Q] (``colloidkit.simulation``): (G X).ravel(), then the rates of
+    y = [X.ravel(), Q] (``colloidkit.model.scene``): (G X).ravel(), then the rates of
     QUADRATURES in their order.
     """
     relax5 = _to_vec5(relaxation)

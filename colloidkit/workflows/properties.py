@@ -7,10 +7,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from colloidkit import lattice as lat
+from colloidkit.analysis.statics import HESSIAN_GENERATORS, relaxed_hessian
 from colloidkit.config import Config
-from colloidkit.registry import Registry
-from colloidkit.simulation import shear_viscosity
+from colloidkit.core.registry import Registry
+from colloidkit.geometry import lattice as lat
+from colloidkit.model.scene import shear_viscosity
 
 BASIS_LAYOUT_DOC = ("rows are the vectors x1, x2, x3 (units a), as lattice.vectors takes them; "
                     "the lattice matrix X has them as columns")
@@ -42,7 +43,7 @@ def check_models(config: Config, reg: Registry | None = None) -> None:
     """ModelError naming the model when the potential (energy, stress) or the
     hydrodynamics (resistance) fail, or give NaN or inf, at the initial lattice: what a run
     would meet at its first step, found before it starts."""
-    from colloidkit.runner import build_components
+    from colloidkit.engine.runner import build_components
 
     x = config.lattice.initial_basis()
     try:
@@ -64,7 +65,7 @@ def check_models(config: Config, reg: Registry | None = None) -> None:
 
 def static_properties(config: Config, reg: Registry | None = None) -> dict:
     """phi, G0, V, n<xF>, R_TE (5x5) and the high-frequency viscosity of the initial lattice."""
-    from colloidkit.runner import averaging_cycle, build_components
+    from colloidkit.engine.runner import averaging_cycle, build_components
 
     potential, hydro, _, _ = build_components(config, reg)
     x = config.lattice.initial_basis(perturbed=False)
@@ -92,39 +93,6 @@ def static_properties(config: Config, reg: Registry | None = None) -> dict:
     }
 
 
-#: Volume-preserving deformation generators of the relaxed Hessian: the imposed shear G12 and the
-#: free motions of the base constraint (traceless diagonal, lateral sliding G32).
-HESSIAN_GENERATORS = {
-    "G12": np.array([[0, 1, 0], [0, 0, 0], [0, 0, 0]], dtype=float),
-    "G11-G22": np.diag([1.0, -1.0, 0.0]),
-    "G11+G22-2G33": np.diag([1.0, 1.0, -2.0]) / np.sqrt(3.0),
-    "G32": np.array([[0, 0, 0], [0, 0, 0], [0, 1, 0]], dtype=float),
-}
-
-
-def relaxed_hessian(potential, lattice: np.ndarray, step: float = 1e-4) -> np.ndarray:
-    """d^2 V / dq_i dq_j for X -> expm(sum q_k A_k) X over HESSIAN_GENERATORS (central FD).
-
-    A negative eigenvalue means the lattice is mechanically unstable at fixed volume
-    (CONVENTIONS.md: bcc at phi = 0.33 for kappa >~ 3.3, a Bain-type shear mixing G12 and G32).
-    """
-    from scipy.linalg import expm
-
-    gens = list(HESSIAN_GENERATORS.values())
-    n = len(gens)
-
-    def energy(q: np.ndarray) -> float:
-        return potential.energy(expm(sum(qk * a for qk, a in zip(q, gens, strict=True))) @ lattice)
-
-    hess = np.empty((n, n))
-    e = np.eye(n) * step
-    for i in range(n):
-        for j in range(i, n):
-            hess[i, j] = hess[j, i] = (energy(e[i] + e[j]) - energy(e[i] - e[j])
-                                       - energy(e[j] - e[i]) + energy(-e[i] - e[j])) / (4 * step**2)
-    return hess
-
-
 @dataclass(frozen=True)
 class YieldStress:
     """Bracket [flows_below, flows_above] of the static yield stress, and how it was found."""
@@ -148,7 +116,7 @@ def yield_stress(config: Config, rel_tol: float = 2e-3, kick: float = 1e-3,
     config's own tolerance (``stiff_tolerance_factor`` 1): near tau_sy the flow is slow and
     stiff, and the tightened phase would cost ~10x for the same verdict.
     """
-    from colloidkit.runner import integrate
+    from colloidkit.engine.runner import integrate
 
     x0 = config.lattice.initial_basis()
     x0[2, 2] += kick
@@ -172,7 +140,7 @@ def yield_stress(config: Config, rel_tol: float = 2e-3, kick: float = 1e-3,
             progress(tau, res.summary["flowing"])
         return bool(res.summary["flowing"])
 
-    from colloidkit.runner import build_components
+    from colloidkit.engine.runner import build_components
 
     g0 = build_components(config, reg)[0].modulus(config.lattice.initial_basis(perturbed=False))
     lower, upper = 0.0, 0.05 * abs(g0)

@@ -69,7 +69,8 @@ class Hydrodynamics(Component):
     """Maps a lattice to the 5x5 resistance R_TE with T = 2E + nS = R_TE : E (eq. 11).
 
     The 5x5 matrix acts on symmetric-traceless 5-vectors in the orthonormal basis of
-    ``colloidkit.tensors`` (so the pure solvent is 2 I). Particles are force- and torque-free.
+    ``colloidkit.geometry.tensors`` (so the pure solvent is 2 I). Particles are force- and
+    torque-free.
     """
 
     kind = "hydrodynamics"

@@ -2,7 +2,7 @@
 
 A plugin may offer, through the hook ``colloidkit_compiled_rate``, a ``CompiledRate`` for its
 combination of potential and hydrodynamics: numba functions that evaluate the autonomous ODE
-state rate (``colloidkit.simulation``) inside compiled code and loop over the stages of a
+state rate (``colloidkit.model.scene``) inside compiled code and loop over the stages of a
 Runge-Kutta-Chebyshev or explicit Runge-Kutta step there, instead of returning to Python for
 every evaluation. It must give bit for bit what the component-by-component path gives (the
 tests compare both); steppers use it when the right-hand side they are handed carries one as

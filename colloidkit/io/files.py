@@ -37,7 +37,7 @@ import numpy as np
 import yaml
 
 from colloidkit import __version__
-from colloidkit import lattice as lat
+from colloidkit.geometry import lattice as lat
 
 OUTPUT_FILES = ("summary.json", "timeseries.h5", "config.resolved.yaml")
 #: Everything a run directory may hold: its outputs and what is made from them. A run replaces

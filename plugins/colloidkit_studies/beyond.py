@@ -8,17 +8,18 @@ Stokesian dynamics (lubrication cutoff 4, Ewald tolerance 1e-8), base constraint
    plateaus eta0, eta_inf, whether the stress falls anywhere, and its extrema (tau1*, rate1*,
    tau2*, rate2*). General angles average over nominal cycles (``period_exact: false``).
 2. Polycrystal: equal-rate (Voigt) and equal-stress (Reuss) curves of a random in-plane
-   orientation from the map (``colloidkit.polycrystal``), their viscosity jumps, and the fraction
-   of fcc2 grains in an fcc1/fcc2 mixture whose jump equals the experimental one.
+   orientation from the map (``colloidkit_studies.polycrystal``), their viscosity jumps, and
+   the fraction of fcc2 grains in an fcc1/fcc2 mixture whose jump equals the experimental one.
 3. Hysteresis: controlled-stress sweeps of fcc2 (theta = 30) up and down in stress, each run
    starting from the previous run's final lattice, from below tau2* to above the static yield
-   stress (computed, ``colloidkit.properties``); where the shear rate jumps, refined by
+   stress (computed, ``colloidkit.workflows.properties``); where the shear rate jumps, refined by
    bisection, beside tau1*, tau2* of the controlled-rate curve (refined by golden section).
 
 ``--quick`` (CI) uses far-field hydrodynamics, 3 angles, 4 rates and few cycles: its numbers
 check the pipeline, not the physics. Every sweep is resumable (config-hash keyed). Units: stress
 3 eps psi^2/a^2, rates 3 eps psi^2/(eta_s a^2), viscosity eta_s. The paper's numbers
-(``colloidkit/reference/paper_tables.yaml``) appear only beside the computed ones in the report.
+(``plugins/colloidkit_studies/reference/paper_tables.yaml``) appear only beside the
+computed ones in the report.
 """
 
 from __future__ import annotations
@@ -40,11 +41,11 @@ import numpy as np
 import yaml
 
 from colloidkit import __version__
-from colloidkit import polycrystal as pc
+from colloidkit.analysis.rheology import has_anomaly, plateau, refine_extremum
 from colloidkit.config import apply_settings, parse_config
-from colloidkit.io import write_json, write_run, write_text
-from colloidkit.reference import paper_tables, table_ii_row
-from colloidkit.rheology import has_anomaly, plateau, refine_extremum
+from colloidkit.io.files import write_json, write_run, write_text
+from colloidkit_studies import polycrystal as pc
+from colloidkit_studies.reference import paper_tables, table_ii_row
 
 STOKESIAN = {"kind": "stokesian", "lubrication_cutoff": 4.0, "ewald_tol": 1e-8}
 #: About three rates a decade from 3e-4 to 1, denser (ratio 1.25) over 1e-3 - 5e-3, where this
@@ -116,7 +117,7 @@ def scene(s: Settings, theta: float, **flow: float) -> dict[str, Any]:
 
 def _sweep(out: Path, name: str, base: dict, axes: dict, workers: int | None,
            continuation: str = "none") -> list[dict]:
-    from colloidkit.sweep import run_sweep
+    from colloidkit.workflows.sweep import run_sweep
 
     path = out / "sweeps" / f"{name}.yaml"
     data = {"base": base, "axes": axes, "out": f"../{name}", "continuation": continuation}
@@ -340,7 +341,7 @@ def mixture(fcc1: Orientation, fcc2: Orientation, target: float,
 
 def _yield_task(scene_data: dict, rel_tol: float) -> dict[str, Any]:
     """Static yield stress of a scene (run in a worker process)."""
-    from colloidkit.properties import yield_stress
+    from colloidkit.workflows.properties import yield_stress
 
     t0 = time.perf_counter()
     ys = yield_stress(parse_config(scene_data), rel_tol=rel_tol)
@@ -352,7 +353,7 @@ def _yield_task(scene_data: dict, rel_tol: float) -> dict[str, Any]:
 
 def _cached_run(cache: Path, scene_data: dict, lattice0: list | None = None) -> dict:
     """Run a scene (from ``lattice0`` if given) once; later calls read its summary back."""
-    from colloidkit.runner import RunFailed, run
+    from colloidkit.engine.runner import RunFailed, run
 
     config = parse_config(scene_data)
     tag = config.hash() + ("" if lattice0 is None else json.dumps(lattice0))
@@ -446,7 +447,7 @@ def hysteresis(out: Path, s: Settings, orient30: Orientation, yield_data: dict[s
     """Controlled-stress sweeps of fcc2 up and down in stress, from half the grid's tau2* (or
     of its lowest stress) to 1.3 tau_sy and on with the same steps to STRESS_TOP tau_sy, and
     their jumps (the largest bisected)."""
-    from colloidkit.sweep import local_pool
+    from colloidkit.workflows.sweep import local_pool
 
     jump30 = orient30.grain.jump() if orient30.rates.size >= 2 else None
     tau2 = jump30.tau2 if jump30 else float(orient30.stresses.min())
@@ -542,7 +543,7 @@ def beyond(out: Path, quick: bool = False, workers: int | None = None,
            progress: Callable[[str], None] | None = None) -> Path:
     """Run the three studies, write ``out/beyond.md``, ``out/beyond.json`` and the figures
     (``out/figures``, PNG + CSV); return the report's path."""
-    from colloidkit.sweep import local_pool
+    from colloidkit.workflows.sweep import local_pool
 
     say = progress or (lambda _msg: None)
     s = settings_for(quick, hydrodynamics)
@@ -659,7 +660,7 @@ def _rel_sigma_span(runs: list[dict]) -> str:
 
 def map_figure(data: dict[str, Any]) -> Any:
     """eta(theta, rate) as cells on a log-rate axis, stress extrema marked (Plot)."""
-    from colloidkit.plots import Plot, log_ticks, new_figure
+    from colloidkit.plots.figures import Plot, log_ticks, new_figure
 
     runs = [r for r in data["map_runs"] if r["viscosity"] is not None and not r["failed"]]
     thetas = np.array(sorted({r["theta"] for r in data["map_runs"]}))
@@ -704,7 +705,7 @@ def _theta_colour(theta: float) -> Any:
 
 def curves_figure(data: dict[str, Any]) -> Any:
     """Stress vs rate and viscosity vs stress, one curve per theta (Plot)."""
-    from colloidkit.plots import Plot, log_ticks, new_figure
+    from colloidkit.plots.figures import Plot, log_ticks, new_figure
 
     runs = [r for r in data["map_runs"] if r["viscosity"] is not None and not r["failed"]]
     caption = ("Controlled rate; hollow: not steady. Error bars: 1 sigma of the stress "
@@ -741,7 +742,7 @@ def curves_figure(data: dict[str, Any]) -> Any:
 
 def critical_figure(data: dict[str, Any]) -> Any:
     """Critical stresses and the viscosity jump vs theta, paper values at fcc2 (Plot)."""
-    from colloidkit.plots import Plot, log_ticks, new_figure
+    from colloidkit.plots.figures import Plot, log_ticks, new_figure
 
     rows = data["orientations"]
     paper = data["paper"]
@@ -796,7 +797,7 @@ def critical_figure(data: dict[str, Any]) -> Any:
 
 def polycrystal_figure(data: dict[str, Any]) -> Any:
     """Voigt and Reuss curves beside the single crystals (Plot)."""
-    from colloidkit.plots import Plot, log_ticks, new_figure
+    from colloidkit.plots.figures import Plot, log_ticks, new_figure
 
     poly = data["polycrystal"]
     table: dict[str, list] = {"curve": [], "rate": [], "stress": [], "viscosity": [],
@@ -863,7 +864,7 @@ def polycrystal_figure(data: dict[str, Any]) -> Any:
 
 def hysteresis_figure(data: dict[str, Any]) -> Any:
     """Viscosity vs stress of the up and down controlled-stress sweeps of fcc2 (Plot)."""
-    from colloidkit.plots import Plot, log_ticks, new_figure
+    from colloidkit.plots.figures import Plot, log_ticks, new_figure
 
     hyst = data["hysteresis"]
     table: dict[str, list] = {"sweep": [], "stress": [], "rate": [], "rate_sigma": [],
@@ -918,7 +919,7 @@ def hysteresis_figure(data: dict[str, Any]) -> Any:
 
 def figures(out: Path, data: dict[str, Any]) -> list[Path]:
     """Write every figure (PNG + CSV) into ``out/figures``; a failing figure leaves ERROR.txt."""
-    from colloidkit.plots import write_plot
+    from colloidkit.plots.figures import write_plot
 
     paths = []
     for make in (map_figure, curves_figure, critical_figure, polycrystal_figure,
@@ -980,7 +981,8 @@ def write_report(out: Path, data: dict[str, Any], figure_paths: list[Path]) -> P
         f"phi = 0.33, kappa = 2, base constraint, **{hydro}** hydrodynamics"
         + (" (quick mode: a pipeline check with few cycles, not the physics)." if q else "."),
         "± is one sigma from the runs (cycle spread, truncation) or half a bisection bracket. "
-        "Paper values from `colloidkit/reference/paper_tables.yaml`, for comparison only.",
+        "Paper values from `plugins/colloidkit_studies/reference/paper_tables.yaml`, "
+        "for comparison only.",
         "", "## 1. Orientation map (controlled rate)", "",
         "| θ [deg] | weight | η0 | η∞ | anomaly | τ1* | γ̇1* | τ2* | γ̇2* | η1*/η2* | "
         "unsteady / points |",

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from colloidkit.tensors import rotation_about_e2
+from colloidkit.geometry.tensors import rotation_about_e2
 
 SPHERE_VOLUME = 4.0 * np.pi / 3.0
 #: Lattice kinds built from a volume fraction alone.

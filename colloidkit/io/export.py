@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from colloidkit.io import atomic_path, check_run_files
+from colloidkit.io.files import atomic_path, check_run_files
 
 
 def xyz_frames(lattices: np.ndarray, times: np.ndarray, strains: np.ndarray, block: int

@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 
 import pluggy
 
-from colloidkit import hookspecs
-from colloidkit.interfaces import Component, Constraint, Hydrodynamics, Integrator, Potential
+from colloidkit.core import hookspecs
+from colloidkit.core.interfaces import Component, Constraint, Hydrodynamics, Integrator, Potential
 
 ENTRY_POINT_GROUP = "colloidkit"
 KINDS: dict[str, tuple[str, type[Component]]] = {

@@ -1,5 +1,5 @@
 """The run's stability monitor: accepted steps of the recent cycles, and the Floquet multipliers
-of a block of cycles computed from them (``colloidkit.floquet``).
+of a block of cycles computed from them (``colloidkit.analysis.floquet``).
 
 The tangent operator is sampled at the block's two boundary states and at its accepted steps,
 subsampled or subdivided (``OrbitWatch.block``): the integrator's steps resolve the orbit's
@@ -17,8 +17,8 @@ from bisect import bisect_left, bisect_right
 
 import numpy as np
 
-from colloidkit import floquet
-from colloidkit.floquet import Multipliers
+from colloidkit.analysis import floquet
+from colloidkit.analysis.floquet import Multipliers
 from colloidkit.integrators.interpolate import hermite_interpolate
 
 #: Fewest samples per cycle of the first level tried, the finest level (each step cut into

@@ -312,8 +312,8 @@ def _failed(spec: RunSpec, reason: str) -> dict[str, Any]:
 
 def _compute(spec: RunSpec, rdir: Path, lattice0: np.ndarray | None) -> dict[str, Any]:
     """Run one point and write its directory; a run that fails is recorded as failed."""
-    from colloidkit.io import write_run
-    from colloidkit.runner import RunFailed, run
+    from colloidkit.engine.runner import RunFailed, run
+    from colloidkit.io.files import write_run
 
     config = parse_config(spec.config)
     start = lattice0 if spec.start_from is not None else None
@@ -401,7 +401,7 @@ def local_pool(workers: int | None) -> ProcessPoolExecutor:
 
 def warm_kernels(chains: list[list[RunSpec]]) -> None:
     """Compile (and cache on disk) the kernels of every distinct scene before fanning out."""
-    from colloidkit.runner import build_scene
+    from colloidkit.engine.runner import build_scene
 
     seen = set()
     for chain in chains:
@@ -453,7 +453,7 @@ def _flatten(prefix: str, value: Any, row: dict[str, Any]) -> None:
 
 def write_table(out: Path, results: list[dict[str, Any]], axis_names: list[str]) -> Path:
     """The tidy table: one row per run, swept values first, then every summary key."""
-    from colloidkit.io import write_text
+    from colloidkit.io.files import write_text
 
     rows = []
     for r in results:
@@ -486,7 +486,7 @@ def claim(out: Path, sweep_path: str | Path, chains: list[list[RunSpec]],
     """Record in ``out/sweep.json`` which sweep owns ``out``. SweepError when another sweep
     file, with other axes or points, owns it (its results.csv would be replaced): the same sweep
     file (edited, e.g. refined) or the same points under another name are accepted."""
-    from colloidkit.io import write_json
+    from colloidkit.io.files import write_json
 
     mine = {"sweep_file": str(Path(sweep_path).resolve()), "axes": axis_names,
             "keys": sorted(spec.key for chain in chains for spec in chain)}

@@ -1,7 +1,7 @@
 """Cycle averages and steady-state detection from the time integrals carried in the ODE state.
 
 A *cycle* is one lattice period in strain. Boundaries are (t, Q, V) at strain k * gamma_p, where
-Q holds the time integrals named in ``colloidkit.simulation.QUADRATURES``. Averages over whole
+Q holds the time integrals named in ``colloidkit.model.scene.QUADRATURES``. Averages over whole
 cycles come from differences of Q, so they are as accurate as the integration.
 """
 
@@ -13,12 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from colloidkit.simulation import QUADRATURES
+from colloidkit.model.scene import QUADRATURES
+from colloidkit.model.summary import SUMMARY_KEYS
 
 _I = {name: i for i, name in enumerate(QUADRATURES)}
-SUMMARY_KEYS = ("shear_rate", "shear_stress", "viscosity", "viscosity_hydrodynamic",
-                "viscosity_electrostatic", "N1", "N2", "work_rate", "dissipation_rate",
-                "energy_balance_error")
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ Studies (full SD, base constraint, phi = 0.33, kappa = 2 unless stated):
   scaled by G0 / eta_hf (both computed: exact lattice sum, high-frequency viscosity of the
   initial lattice), their critical values per row (Table II) and scaled by G0 and eta_inf
   (Tables III-V), and the mean and spread across rows beside the paper's (Figs. 8-10).
-Every sweep is resumable (``colloidkit.sweep``); the report records the CPU time spent.
+Every sweep is resumable (``colloidkit.workflows.sweep``); the report records the CPU time spent.
 ``--quick`` (what CI runs) takes a few rates at phi = 0.33, two fcc2 stresses and one extra fcc2
 row with dilute hydrodynamics.
 """
@@ -34,10 +34,10 @@ import numpy as np
 import yaml
 
 from colloidkit import __version__
+from colloidkit.analysis.rheology import has_anomaly, plateau, shear_thinning_bounds, stress_extrema
 from colloidkit.config import parse_config
-from colloidkit.io import write_json, write_text
-from colloidkit.reference import paper_tables, table_ii_row
-from colloidkit.rheology import has_anomaly, plateau, shear_thinning_bounds, stress_extrema
+from colloidkit.io.files import write_json, write_text
+from colloidkit_studies.reference import paper_tables, table_ii_row
 
 BASE_SCENE: dict[str, Any] = {
     "lattice": {"kind": "fcc2", "phi": 0.33, "perturbation": 1e-3, "seed": 1},
@@ -185,7 +185,7 @@ def _base(quick: bool, **updates: Any) -> dict[str, Any]:
 
 def _sweep(out: Path, name: str, base: dict, axes: dict, pool: Executor,
            combine: str = "product") -> list[dict]:
-    from colloidkit.sweep import run_sweep
+    from colloidkit.workflows.sweep import run_sweep
 
     path = out / "sweeps" / f"{name}.yaml"
     write_text(path, yaml.safe_dump({"base": base, "axes": axes, "combine": combine,
@@ -265,7 +265,7 @@ def _curve(results: list[dict]) -> tuple[np.ndarray, ...]:
 def _statics(lattice: str, phi: float, kappa: float, hydrodynamics: str = "stokesian"
              ) -> dict[str, Any]:
     """static_properties of a Table II row's initial lattice (G0, eta_hf, stability)."""
-    from colloidkit.properties import static_properties
+    from colloidkit.workflows.properties import static_properties
 
     scene = _scene(lattice__kind=lattice, lattice__phi=phi, potential__kappa=kappa,
                    hydrodynamics__kind=hydrodynamics)
@@ -376,7 +376,7 @@ def static_table(report: Report) -> None:
 
 def yield_stresses(report: Report, out: Path, quick: bool) -> dict[str, float]:
     """tau_sy of each lattice at phi = 0.33, kappa = 2 with full SD (controlled stress)."""
-    from colloidkit.properties import yield_stress
+    from colloidkit.workflows.properties import yield_stress
 
     report.section = "Static yield stress τ_sy (controlled stress, φ = 0.33, κ = 2)"
     found = {}
@@ -562,7 +562,7 @@ def _stress_curves(report: Report, results: dict[str, list[dict]],
 
 def _fig12_peaks(report: Report, run_dir: Path) -> None:
     """Fig. 12: extreme electrostatic shear stress over the averaged cycles of one run."""
-    from colloidkit.plots import load_run
+    from colloidkit.plots.figures import load_run
 
     run = load_run(run_dir)
     tau_el = run.series["tau_el"][run.window()]
@@ -790,7 +790,7 @@ def _reduced_table(report: Report, kind: str, tags: list[str],
 # -------------------------------------------------------------------------------- report ---
 
 def _figures(path: Path) -> list[Path]:
-    from colloidkit.plots import plot_directory
+    from colloidkit.plots.figures import plot_directory
 
     try:
         return plot_directory(path)
@@ -841,7 +841,8 @@ def write_report(out: Path, report: Report, quick: bool, command: str,
         f"({report.cpu_seconds / 60:.1f} min; this invocation, workers included). Stored runs "
         f"took {run_seconds(out):.0f} s of run time in all (read-back runs included).",
         "Every number is computed from scratch; the paper's value comes from "
-        "`colloidkit/reference/paper_tables.yaml`. ± is the one-sigma uncertainty where known "
+        "`plugins/colloidkit_studies/reference/paper_tables.yaml`. ± is the one-sigma "
+        "uncertainty where known "
         "(cycle spread, truncation, bisection bracket, half the rate bracket of an extremum).",
     ]
     if report.study_seconds:
@@ -881,7 +882,7 @@ def reproduce(out: Path, quick: bool = False, workers: int | None = None,
     worker idles while one study waits for its last run; their reports are merged in a fixed
     order.
     """
-    from colloidkit.sweep import local_pool
+    from colloidkit.workflows.sweep import local_pool
 
     out = Path(out)
     t_wall = time.perf_counter()

@@ -1,7 +1,7 @@
 """pluggy hook specifications for colloidkit plugins (prefix ``colloidkit_``).
 
 A plugin package declares an entry point in the group ``colloidkit`` pointing at a module that
-implements some of these hooks with ``@colloidkit.hookspecs.hookimpl``. The built-in models use
+implements some of these hooks with ``@colloidkit.core.hookspecs.hookimpl``. The built-in models use
 exactly the same mechanism. Each ``colloidkit_register_*`` hook returns a list of component
 classes; the class attribute ``name`` is the key users write after ``kind:`` in a config.
 """
@@ -17,28 +17,28 @@ hookimpl = pluggy.HookimplMarker(PROJECT)
 
 @hookspec
 def colloidkit_register_potentials() -> list[type]:
-    """Return Potential subclasses (``colloidkit.interfaces.Potential``) this plugin provides."""
+    """Return Potential subclasses (``colloidkit.core.interfaces.Potential``)."""
 
 
 @hookspec
 def colloidkit_register_hydrodynamics() -> list[type]:
-    """Return Hydrodynamics subclasses (``colloidkit.interfaces.Hydrodynamics``)."""
+    """Return Hydrodynamics subclasses (``colloidkit.core.interfaces.Hydrodynamics``)."""
 
 
 @hookspec
 def colloidkit_register_constraints() -> list[type]:
-    """Return Constraint subclasses (``colloidkit.interfaces.Constraint``)."""
+    """Return Constraint subclasses (``colloidkit.core.interfaces.Constraint``)."""
 
 
 @hookspec
 def colloidkit_register_integrators() -> list[type]:
-    """Return Integrator subclasses (``colloidkit.interfaces.Integrator``)."""
+    """Return Integrator subclasses (``colloidkit.core.interfaces.Integrator``)."""
 
 
 @hookspec(firstresult=True)
 def colloidkit_compiled_rate(potential, hydrodynamics, relaxation_basis, stress_controlled,
                              control):
-    """A ``colloidkit.compiled.CompiledRate`` for this potential and hydrodynamics, or None.
+    """A ``colloidkit.core.compiled.CompiledRate`` for this potential and hydrodynamics, or None.
 
     ``relaxation_basis`` (5x3x3) is the linear constraint's image of the E^xF basis tensors
     (``simulation.linear_relaxation_basis``); ``stress_controlled`` and ``control`` set the

@@ -1,0 +1,2 @@
+"""The time loop: components assembled once, integrated with the monitors that stop or steer it.
+"""

@@ -1,0 +1,2 @@
+"""Files on disk: atomic run directories, hash-checked readers, trajectory export.
+"""

@@ -1,0 +1,2 @@
+"""Figures drawn from run directories on disk, never from a live engine.
+"""

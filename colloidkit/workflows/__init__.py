@@ -1,0 +1,2 @@
+"""What users run above the engine: sweeps, convergence studies, static properties, yield stress.
+"""

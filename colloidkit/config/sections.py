@@ -1,0 +1,253 @@
+"""The config's sections as frozen pydantic models, and the validated ``Config`` they make.
+
+Framework sections (lattice, flow, run, output) are models here; plugin sections (potential,
+hydrodynamics, constraint, integrator) hold a ``kind`` and that plugin's own ``Params``. Lengths in
+units of the sphere radius a, stresses in 3εψ²/a², rates in 3εψ²/(η_s a²).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
+
+from colloidkit.geometry import lattice as lat
+
+PLUGIN_SECTIONS = {
+    "potential": "potential",
+    "hydrodynamics": "hydrodynamics",
+    "constraint": "constraint",
+    "integrator": "integrator",
+}
+DEFAULT_KINDS = {"hydrodynamics": "dilute", "constraint": "base", "integrator": "auto"}
+
+
+class ConfigError(ValueError):
+    """An invalid configuration; the message names the offending field."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class LatticeConfig(_Section):
+    """Initial lattice. Named kinds need ``phi``; ``basis`` takes three vectors x1, x2, x3."""
+
+    kind: Literal["bcc", "fcc1", "fcc2", "sc", "bcc_cubic", "fcc_cubic", "fcc111", "bcc110",
+                  "basis"] = Field(
+        description="orientation (CONVENTIONS.md), 'fcc111'/'bcc110' (densest layers in the "
+                    "sliding plane, turned by shear_angle) or 'basis' for explicit vectors")
+    phi: float | None = Field(default=None, gt=0.0, lt=1.0,
+                              description="volume fraction; rescales a 'basis' lattice")
+    vectors: list[list[float]] | None = Field(
+        default=None, description="kind 'basis': [x1, x2, x3], three 3-vectors (units a)")
+    perturbation: float = Field(default=0.0, ge=0.0,
+                                description="size of the symmetry-breaking kick to x3 (units a)")
+    seed: int = Field(default=0, ge=0,
+                      description="seed of the kick's direction in the e1-e3 plane (>= 0: "
+                                  "numpy's generators take non-negative seeds only)")
+    noise: float = Field(
+        default=0.0, ge=0.0,
+        description="symmetry-breaking noise during the run: random strains in the allowed "
+                    "motions, of rms noise * sqrt(strain elapsed) per kick (Brownian scaling; "
+                    "seeded by seed). 0: none, slips then grow out of round-off "
+                    "(docs/accuracy.md, 'Slips seeded by round-off')")
+    noise_interval: float = Field(
+        default=0.005, gt=0.0, description="strain between noise kicks (with noise > 0)")
+    shear_angle: float = Field(
+        default=0.0, description="kinds fcc111, bcc110: angle (degrees) from a nearest-neighbour "
+                                 "row of the layer to the flow direction e1; 0 is fcc1 or bcc, "
+                                 "30 is fcc2 (docs/theory.md)")
+
+    @field_validator("vectors")
+    @classmethod
+    def _three_vectors(cls, v: list[list[float]] | None) -> list[list[float]] | None:
+        if v is None:
+            return v
+        if len(v) != 3 or any(len(row) != 3 for row in v):
+            raise ValueError("vectors must be three 3-vectors [x1, x2, x3]")
+        if not all(math.isfinite(c) for row in v for c in row):
+            raise ValueError("vectors must be finite")
+        if abs(np.linalg.det(np.array(v, dtype=float))) < 1e-12:
+            raise ValueError("vectors are linearly dependent")
+        return v
+
+    @model_validator(mode="after")
+    def _consistent(self) -> LatticeConfig:
+        if self.kind == "basis":
+            if self.vectors is None:
+                raise ValueError("kind 'basis' needs 'vectors: [x1, x2, x3]'")
+        else:
+            if self.phi is None:
+                raise ValueError(f"kind {self.kind!r} needs 'phi'")
+            if self.vectors is not None:
+                raise ValueError(f"'vectors' is only for kind 'basis', not {self.kind!r}")
+        if self.shear_angle != 0.0 and self.kind not in lat.ORIENTED_KINDS:
+            raise ValueError(f"'shear_angle' is only for kinds {', '.join(lat.ORIENTED_KINDS)}, "
+                             f"not {self.kind!r}")
+        x = self.initial_basis(perturbed=False)
+        try:
+            lat.check_no_overlap(x)
+        except lat.LatticeError as exc:
+            raise ValueError(str(exc)) from None
+        return self
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        # kinds without a shear angle leave it out, so their config hashes do not depend on it
+        out = handler(self)
+        if self.kind not in lat.ORIENTED_KINDS:
+            out.pop("shear_angle", None)
+        return out
+
+    def initial_basis(self, perturbed: bool = True) -> np.ndarray:
+        """The starting lattice X (columns), scaled to phi, kicked when ``perturbed``."""
+        if self.kind == "basis":
+            x = np.array(self.vectors, dtype=float).T
+            if np.linalg.det(x) < 0:
+                raise ValueError("vectors must form a right-handed basis (det > 0)")
+            if self.phi is not None:
+                x = lat.scale_to_phi(x, self.phi)
+        else:
+            x = lat.build(self.kind, self.phi, self.shear_angle)
+        return lat.perturb(x, self.perturbation, self.seed) if perturbed else x
+
+
+class FlowConfig(_Section):
+    """Controlled shear rate (``mode: rate``) or controlled shear stress (``mode: stress``)."""
+
+    mode: Literal["rate", "stress"] = Field(description="controlled shear rate or stress")
+    shear_rate: float | None = Field(default=None, gt=0.0,
+                                     description="mode rate: G12, units 3 eps psi^2/(eta_s a^2)")
+    shear_stress: float | None = Field(default=None, gt=0.0,
+                                       description="mode stress: S12, units 3 eps psi^2 / a^2")
+
+    @model_validator(mode="after")
+    def _one_control(self) -> FlowConfig:
+        need, other = ("shear_rate", "shear_stress") if self.mode == "rate" else (
+            "shear_stress", "shear_rate")
+        if getattr(self, need) is None:
+            raise ValueError(f"mode {self.mode!r} needs '{need}'")
+        if getattr(self, other) is not None:
+            raise ValueError(f"mode {self.mode!r} takes '{need}', not '{other}'")
+        return self
+
+
+class RunConfig(_Section):
+    """When to stop and what to average (strain measured in units of the lattice period)."""
+
+    cycles: int = Field(default=3, ge=1, description="whole cycles averaged at steady state")
+    max_cycles: int = Field(default=400, ge=1, description="give up (steady: false) after this")
+    steady_tol: float = Field(default=1e-3, gt=0.0, description="relative cycle-to-cycle change")
+    steady_keys: list[str] | None = Field(
+        default=None, description="summary keys that must be steady (default: shear_stress "
+        "at controlled rate or shear_rate at controlled stress, and N1, N2, which at high "
+        "rates settle tens of cycles after the shear stress; docs/accuracy.md)")
+    period: float | None = Field(
+        default=None, gt=0.0,
+        description="cycle length in strain (default: the lattice's own averaging cycle; "
+                    "required for a lattice without layers normal to e2). At least "
+                    "MIN_CYCLE_FRACTION = 0.01 of the lattice's own cycle (0.01 strain without "
+                    "one): every integration step records each cycle boundary it crosses, so a "
+                    "far shorter cycle would make a run that never ends while its memory grows")
+    max_period_cycles: int = Field(default=32, ge=1,
+                                   description="longest true period searched, in cycles")
+    error_estimate: bool = Field(default=False,
+                                 description="rerun at tenfold tighter tolerances")
+    ensemble: int = Field(default=1, ge=1, le=64,
+                          description="runs with lattice.seed, seed+1, ...; their spread is an "
+                                      "uncertainty component (needs lattice.perturbation > 0 or "
+                                      "lattice.noise > 0)")
+    energy_balance_tol: float = Field(default=1e-3, gt=0.0,
+                                      description="flag runs whose eq. 17 residual exceeds this")
+    max_wall_time_s: float | None = Field(default=None, gt=0.0,
+                                          description="stop (steady: false) after this long")
+    symmetry_breaking: float = Field(
+        default=1e-6, gt=0.0, lt=0.01,
+        description="strain of the perturbation every steady orbit must survive: an orbit with "
+                    "a Floquet multiplier above 1 is left by a kick of this size along its "
+                    "unstable direction; one whose transient growth would carry it beyond 1% "
+                    "strain is averaged under persistent noise of this level instead "
+                    "(docs/accuracy.md, 'Steady means stable')")
+
+    @field_validator("steady_keys")
+    @classmethod
+    def _known_keys(cls, keys: list[str] | None) -> list[str] | None:
+        from colloidkit.model.summary import SUMMARY_KEYS
+
+        if keys is not None:
+            if not keys:
+                raise ValueError("give at least one key, or leave steady_keys out")
+            unknown = [k for k in keys if k not in SUMMARY_KEYS]
+            if unknown:
+                raise ValueError(f"unknown keys {unknown}; valid: {', '.join(SUMMARY_KEYS)}")
+        return keys
+
+
+class OutputConfig(_Section):
+    """Where and what to write."""
+
+    dir: str | None = Field(default=None, description="run directory (default runs/<name>-<hash>)")
+    timeseries: bool = Field(default=True,
+                             description="record and write timeseries.h5 (false: only the first "
+                                         "and last state are kept, e.g. for a failed run)")
+    every: int = Field(default=1, ge=1, description="store every k-th accepted step")
+
+
+class PluginSection(BaseModel):
+    """A plugin section after validation: the kind and that plugin's own parameters."""
+
+    model_config = ConfigDict(frozen=True, arbitrary_types_allowed=True)
+    kind: str
+    params: Any
+
+    def dump(self) -> dict[str, Any]:
+        return {"kind": self.kind, **self.params.model_dump(mode="json")}
+
+
+class Config(BaseModel):
+    """A complete, validated run configuration."""
+
+    model_config = ConfigDict(frozen=True, arbitrary_types_allowed=True)
+    lattice: LatticeConfig
+    potential: PluginSection
+    hydrodynamics: PluginSection
+    constraint: PluginSection
+    flow: FlowConfig
+    integrator: PluginSection
+    run: RunConfig = RunConfig()
+    output: OutputConfig = OutputConfig()
+
+    def resolved(self) -> dict[str, Any]:
+        """Every setting, defaults filled in, as plain data."""
+        out: dict[str, Any] = {}
+        for name in Config.model_fields:
+            section = getattr(self, name)
+            out[name] = section.dump() if isinstance(section, PluginSection) else \
+                section.model_dump(mode="json", exclude_none=True)
+        return out
+
+    def hash(self) -> str:
+        """Short SHA-256 of the physics and numerics (the output section is excluded)."""
+        data = {k: v for k, v in self.resolved().items() if k != "output"}
+        blob = json.dumps(data, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+SECTION_MODELS: dict[str, type[BaseModel]] = {
+    "lattice": LatticeConfig, "flow": FlowConfig, "run": RunConfig, "output": OutputConfig,
+}
+ALL_SECTIONS = ("lattice", "potential", "hydrodynamics", "constraint", "flow", "integrator",
+                "run", "output")

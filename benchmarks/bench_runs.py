@@ -1,4 +1,4 @@
-"""Wall time of whole runs against issue 5's targets: fcc2 full SD, phi = 0.33, kappa = 2.
+"""Wall time of whole runs against the speed targets: fcc2 full SD, phi = 0.33, kappa = 2.
 
 Runs ``configs/fcc2_full.yaml`` at shear rates 0.01 (target <= 10 s) and 1e-4 (target <= 60 s)
 to steady state on one core with the bundled settings, and a baseline measured in the same

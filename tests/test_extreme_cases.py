@@ -183,8 +183,8 @@ def test_shear_rate_1e_5_converges_or_is_flagged(builtin_registry):
     """gamma-dot = 1e-5, a stiffness ratio G0/(eta gamma-dot) ~ 2e4: bounded to 60 cycles; the
     averages must be finite, steady or flagged as not, with the energy balance closed: below
     the run's own ``energy_balance_tol`` (unflagged) and falling with rtol, i.e. integration
-    error. Measured residuals: 1.0e-4 at the default rtol 1e-6 (sessions 5 and 6: 0.996e-4 and
-    1.04e-4 on round-off-different trajectories), 3.0e-4 at 3e-6, 3.1e-5 at 1e-7."""
+    error. Measured residuals: 1.0e-4 at the default rtol 1e-6 (0.996e-4 at da11682 and 1.04e-4
+    at 6046352, on round-off-different trajectories), 3.0e-4 at 3e-6, 3.1e-5 at 1e-7."""
     flow, bounded = {"mode": "rate", "shear_rate": 1e-5}, {"max_cycles": 60}
     config, s = _run(builtin_registry, flow=flow, run=bounded)
     assert np.isfinite([s["shear_stress"], s["viscosity"]]).all()
@@ -219,9 +219,9 @@ def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):
     at the tightened tolerance must remove most of that bias.
 
     Means over 6 cycles: a single cycle's mean moves by ~1.5% under round-off-level changes of
-    the kernels (session 5: Cash-Karp 0.018218 -> 0.018488), 6-cycle means by ~0.1%. Measured
-    (sessions 4 / 5 code): auto -2.2% / -1.1%, tightened Radau -1.9% / -2.4%, Radau at factor 1
-    -13.2% / -13.0%."""
+    the kernels (Cash-Karp 0.018218 -> 0.018488 with the changes a59eba8..04faf23), 6-cycle means
+    by ~0.1%. Measured (f692818 / 04faf23 code): auto -2.2% / -1.1%, tightened Radau -1.9% /
+    -2.4%, Radau at factor 1 -13.2% / -13.0%."""
     from colloidkit.analysis.steady_state import window_averages
     from colloidkit.engine.runner import integrate
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from colloidkit.core import conformance as testing
+from colloidkit import conformance as testing
 from colloidkit.core.interfaces import Constraint, Hydrodynamics, Potential
 from colloidkit.geometry.lattice import build
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import yaml
 from colloidkit.config import ConfigError, parse_config
-from colloidkit.core import conformance as testing
+from colloidkit import conformance as testing
 from colloidkit.core.registry import registry
 from colloidkit.geometry.lattice import build
 

@@ -29,7 +29,7 @@ ROW_ID = "{0[lattice]}-{0[phi]}-{0[kappa]}".format
 
 def table_ii_rows() -> list[dict[str, str]]:
     """Table II with every scalar kept as its printed string (to count significant figures)."""
-    text = importlib.resources.files("colloidkit").joinpath("reference/paper_tables.yaml")
+    text = importlib.resources.files("colloidkit_studies.reference").joinpath("paper_tables.yaml")
     return yaml.load(text.read_text(), Loader=yaml.BaseLoader)["table_II"]
 
 

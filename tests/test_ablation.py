@@ -11,7 +11,10 @@ import yaml
 from matplotlib.container import BarContainer, ErrorbarContainer
 from matplotlib.text import Text
 
-from colloidkit.plots.figures import figures as plots
+from colloidkit.plots.ablation import ABLATION_PANELS, ablation_figure, is_ablation
+from colloidkit.plots.common import VISIBLE_ERROR, visible_errors
+from colloidkit.plots.figures import plot_directory
+from colloidkit.plots.sweeps import SweepRow, load_sweep
 from colloidkit.workflows.sweep import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +42,7 @@ def ablation_dir(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def figure(ablation_dir):
-    return plots.ablation_figure(plots.load_sweep(ablation_dir)).figure
+    return ablation_figure(load_sweep(ablation_dir)).figure
 
 
 def test_the_sweep_switches_kinds_and_labels_its_columns(ablation_dir):
@@ -59,7 +62,7 @@ def test_the_sweep_switches_kinds_and_labels_its_columns(ablation_dir):
 
 
 def test_plot_makes_the_ablation_bars_whose_csv_is_the_sweep(ablation_dir):
-    pngs = plots.plot_directory(ablation_dir)
+    pngs = plot_directory(ablation_dir)
     assert [p.name for p in pngs] == ["ablation.png"]
     table, results = _csv(ablation_dir / "figures" / "ablation.csv"), _csv(
         ablation_dir / "results.csv")
@@ -74,7 +77,7 @@ def test_plot_makes_the_ablation_bars_whose_csv_is_the_sweep(ablation_dir):
 
 
 def test_bars_per_combination_with_unsteady_runs_hatched(ablation_dir, figure):
-    rows = plots.load_sweep(ablation_dir)
+    rows = load_sweep(ablation_dir)
     unsteady = [i for i, r in enumerate(rows) if r.status == "unsteady"]
     top, bottom = figure.axes[:2]
     for ax, n in ((top, 3), (bottom, 2)):
@@ -94,10 +97,10 @@ def _error_bars(ax) -> list[ErrorbarContainer]:
 
 
 def test_error_bars_of_the_sweep_are_the_visible_uncertainties(ablation_dir, figure):
-    rows = plots.load_sweep(ablation_dir)
-    for ax, (keys, _) in zip(figure.axes, plots.ABLATION_PANELS, strict=False):
+    rows = load_sweep(ablation_dir)
+    for ax, (keys, _) in zip(figure.axes, ABLATION_PANELS, strict=False):
         scale = max(abs(r.get(k)) for r in rows for k in keys)
-        expected = sum(r.get(f"uncertainty.{k}") > plots.VISIBLE_ERROR * scale for r in rows
+        expected = sum(r.get(f"uncertainty.{k}") > VISIBLE_ERROR * scale for r in rows
                        for k in keys)
         assert len(_error_bars(ax)) == expected
 
@@ -106,9 +109,9 @@ VALUES = {"viscosity": 2.0, "viscosity_hydrodynamic": 1.8, "viscosity_electrosta
           "N1": 0.1, "N2": -0.1}
 
 
-def _synthetic(status: str, kind: str, constraint: str, sigma: float) -> plots.SweepRow:
+def _synthetic(status: str, kind: str, constraint: str, sigma: float) -> SweepRow:
     values = {**VALUES, **{f"uncertainty.{k}": sigma for k in VALUES}}
-    return plots.SweepRow(f"{kind}-{constraint}", (("hydrodynamics.kind", kind),
+    return SweepRow(f"{kind}-{constraint}", (("hydrodynamics.kind", kind),
                                                    ("constraint.kind", constraint)),
                           "rate", status, values, Path("."), {"wall_time_s": 1.0,
                                                               "rhs_evals": 10.0}, 0.05)
@@ -119,7 +122,7 @@ def test_error_bars_are_vertical_and_drawn_on_unsteady_bars_too():
                                                                0.1),
             _synthetic("ok", "stokesian", "base", 1e-16),
             _synthetic("failed", "stokesian", "no_normal", math.nan)]
-    fig = plots.ablation_figure(rows).figure
+    fig = ablation_figure(rows).figure
     bars = _error_bars(fig.axes[0])
     assert len(bars) == 2 * 3  # two runs with a visible sigma, three quantities each
     for container in bars:
@@ -144,17 +147,17 @@ def test_axes_and_legends_name_the_swept_axes(figure):
 
 
 def test_visible_errors_drop_invisible_bars():
-    assert plots.visible_errors([1.0, 2.0], [1e-16, 0.1]) == [0.0, 0.1]
-    assert plots.visible_errors([1.0, 2.0], [1e-16, math.nan]) is None
-    assert plots.visible_errors([1.0, 0.0], [0.01, 0.01], scale=1.0) == [0.01, 0.01]
+    assert visible_errors([1.0, 2.0], [1e-16, 0.1]) == [0.0, 0.1]
+    assert visible_errors([1.0, 2.0], [1e-16, math.nan]) is None
+    assert visible_errors([1.0, 0.0], [0.01, 0.01], scale=1.0) == [0.01, 0.01]
 
 
-def _row(rate: float, kind: str) -> plots.SweepRow:
-    return plots.SweepRow("k", (("hydrodynamics.kind", kind),), "rate", "ok", {}, Path("."),
+def _row(rate: float, kind: str) -> SweepRow:
+    return SweepRow("k", (("hydrodynamics.kind", kind),), "rate", "ok", {}, Path("."),
                           control=rate)
 
 
 def test_an_ablation_is_one_flow_setting_with_something_else_swept():
-    assert plots.is_ablation([_row(0.05, "dilute"), _row(0.05, "stokesian")])
-    assert not plots.is_ablation([_row(0.05, "dilute"), _row(0.1, "dilute")])
-    assert not plots.is_ablation([_row(0.05, "dilute")])
+    assert is_ablation([_row(0.05, "dilute"), _row(0.05, "stokesian")])
+    assert not is_ablation([_row(0.05, "dilute"), _row(0.1, "dilute")])
+    assert not is_ablation([_row(0.05, "dilute")])

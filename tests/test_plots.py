@@ -17,7 +17,11 @@ from colloidkit.cli import cli
 from colloidkit.config import load_config, parse_config
 from colloidkit.engine.runner import build_components, integrate
 from colloidkit.io.files import write_run
-from colloidkit.plots.figures import figures as plots
+from colloidkit.plots.energy import energy_figure
+from colloidkit.plots.figures import plot_directory, run_figures
+from colloidkit.plots.runs import load_run, stress_figure
+from colloidkit.plots.sweeps import curve_label, load_sweep, sweep_caption
+from colloidkit.plots.trajectory import base_layer
 from colloidkit.workflows.properties import static_properties
 from colloidkit.workflows.sweep import run_sweep
 
@@ -62,12 +66,12 @@ def sweep_dir(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def run_pngs(run_dir):
-    return plots.plot_directory(run_dir)
+    return plot_directory(run_dir)
 
 
 @pytest.fixture(scope="module")
 def sweep_pngs(sweep_dir):
-    return plots.plot_directory(sweep_dir)
+    return plot_directory(sweep_dir)
 
 
 def test_run_directory_gives_every_run_figure_as_png_and_csv(run_dir, run_pngs):
@@ -122,8 +126,8 @@ def test_trajectory_csv_is_x3_cell_over_the_window_with_the_base_layer(run_dir, 
 
 def test_energy_map_is_the_runs_potential(run_dir, run_pngs):
     rows = [r for r in _csv(run_dir / "figures" / "energy_contours.csv") if r["kind"] == "grid"]
-    run = plots.load_run(run_dir)
-    layer = plots.base_layer(run)
+    run = load_run(run_dir)
+    layer = base_layer(run)
     potential = build_components(load_config(run_dir / "config.resolved.yaml"))[0]
     a, b = layer.in_plane.T
     r = rows[len(rows) // 3]
@@ -135,7 +139,7 @@ def test_energy_map_is_the_runs_potential(run_dir, run_pngs):
 
 def test_caption_states_uncertainty_wall_time_and_provenance(run_dir):
     summary = json.loads((run_dir / "summary.json").read_text())
-    figure = plots.stress_figure(plots.load_run(run_dir)).figure
+    figure = stress_figure(load_run(run_dir)).figure
     text = _texts(figure).replace("\n", " ")
     assert f"{summary['shear_stress']:.4g} ± {summary['uncertainty']['shear_stress']:.2g}" in text
     assert f"energy-balance residual {summary['energy_balance_error']:.2g}" in text.lower()
@@ -145,10 +149,10 @@ def test_caption_states_uncertainty_wall_time_and_provenance(run_dir):
 
 
 def test_unlayered_lattice_has_no_trajectory(run_dir):
-    run = plots.load_run(run_dir)
+    run = load_run(run_dir)
     run.series["x3_cell"] = np.full_like(run.series["x3_cell"], np.nan)
-    assert plots.base_layer(run) is None
-    assert [p.name for p in plots.run_figures(run)] == ["stress_time", "normal_stresses"]
+    assert base_layer(run) is None
+    assert [p.name for p in run_figures(run)] == ["stress_time", "normal_stresses"]
 
 
 def test_sweep_directory_gives_every_sweep_figure(sweep_dir, sweep_pngs):
@@ -187,14 +191,14 @@ def test_failed_and_unsteady_rows_are_marked_and_counted(sweep_dir, sweep_pngs, 
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
         writer.writerows(table)
-    rows = plots.load_sweep(copy)
+    rows = load_sweep(copy)
     assert [r.status for r in rows] == ["failed", "unsteady", "ok"]
     assert rows[0].get("shear_rate") == pytest.approx(0.2)
-    caption = plots.sweep_caption(rows, ("shear_stress",))
+    caption = sweep_caption(rows, ("shear_stress",))
     assert "3 runs: 1 steady, 1 not steady" in caption and "0 at rest and 1 failed" in caption
     assert "1 runs have slips seeded by round-off" in caption
-    assert "seeded" not in plots.sweep_caption(rows[:2], ("shear_stress",))
-    pngs = plots.plot_directory(copy)
+    assert "seeded" not in sweep_caption(rows[:2], ("shear_stress",))
+    pngs = plot_directory(copy)
     # one steady run per curve is too few for a collapse
     assert [p.stem for p in pngs] == ["rheology", "viscosity_parts", "hydrodynamics"]
     statuses = [r["status"] for r in _csv(copy / "figures" / "rheology.csv")]
@@ -203,12 +207,12 @@ def test_failed_and_unsteady_rows_are_marked_and_counted(sweep_dir, sweep_pngs, 
 
 def test_a_directory_that_is_neither_names_what_is_missing(tmp_path):
     with pytest.raises(ValueError) as err:
-        plots.plot_directory(tmp_path)
+        plot_directory(tmp_path)
     for name in ("summary.json", "timeseries.h5", "results.csv", "runs/"):
         assert name in str(err.value)
     (tmp_path / "summary.json").write_text(json.dumps({"failed": "integration failed at t = 3"}))
     with pytest.raises(ValueError, match="the run failed: integration failed at t = 3"):
-        plots.plot_directory(tmp_path)
+        plot_directory(tmp_path)
 
 
 def test_cli_plot_command(run_dir, run_pngs):
@@ -218,12 +222,12 @@ def test_cli_plot_command(run_dir, run_pngs):
 
 
 def test_energy_contour_title_names_the_potential_kind(run_dir):
-    run = plots.load_run(run_dir)
+    run = load_run(run_dir)
     potential = build_components(load_config(run_dir / "config.resolved.yaml"))[0]
-    figure = plots.energy_figure(run, plots.base_layer(run), potential).figure
+    figure = energy_figure(run, base_layer(run), potential).figure
     assert figure.get_suptitle().startswith("Stored energy V of the debye_huckel potential")
 
 
 def test_curve_labels_name_the_swept_axis_not_kind():
     group = (("hydrodynamics.kind", "dilute"), ("constraint.kind", "base"), ("lattice.phi", "0.3"))
-    assert plots._label(group) == "hydrodynamics=dilute, constraint=base, phi=0.3"
+    assert curve_label(group) == "hydrodynamics=dilute, constraint=base, phi=0.3"

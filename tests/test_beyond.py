@@ -3,12 +3,12 @@
 import csv
 import json
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
-from colloidkit.cli import cli
 from colloidkit_studies import polycrystal as pc
 from colloidkit_studies.beyond import QUICK, beyond
 
@@ -118,6 +118,9 @@ def test_quick_hysteresis_jumps_are_rest_flow_at_the_yield_stress(quick):
     assert abs(top["eta_up"] - top["eta_down"]) < 3 * top["sigma"]
 
 
-def test_beyond_command_rejects_zero_workers():
-    result = CliRunner().invoke(cli, ["beyond", "--quick", "--workers", "0"])
-    assert result.exit_code == 2 and "--workers" in result.output
+def test_study_commands_come_from_the_plugin_hook_and_reject_zero_workers():
+    for command in ("beyond", "reproduce"):
+        res = subprocess.run([sys.executable, "-c", "from colloidkit.cli import main; main()",
+                              command, "--quick", "--workers", "0"],
+                             capture_output=True, text=True, timeout=300)
+        assert res.returncode == 2 and "--workers" in res.stderr, res.stderr

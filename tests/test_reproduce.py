@@ -9,21 +9,19 @@ import pytest
 from claims import ETA_INF, YIELD_STRESS
 
 from colloidkit_studies.reference import paper_tables, table_ii_row
-from colloidkit_studies.reproduce import (
-    REDUCED_KEYS,
-    Critical,
-    Curve,
-    Report,
-    _fcc2_text_rows,
+from colloidkit_studies.reproduce import reproduce
+from colloidkit_studies.reproduce.curves import (
     fcc2_critical,
     paper_reduced,
     reduced_values,
     refinement_rates,
-    reproduce,
     scaled_rates,
     table_average,
     thinning_critical,
 )
+from colloidkit_studies.reproduce.fig4 import _fcc2_text_rows
+from colloidkit_studies.reproduce.records import Critical, Curve, Report
+from colloidkit_studies.reproduce.settings import REDUCED_KEYS
 
 
 def _results(rates, stresses):

@@ -21,6 +21,7 @@ from colloidkit.plots.energy import energy_figure
 from colloidkit.plots.figures import plot_directory, run_figures
 from colloidkit.plots.runs import load_run, stress_figure
 from colloidkit.plots.sweeps import curve_label, load_sweep, sweep_caption
+from colloidkit.plots.symmetry import symmetry_band_figure
 from colloidkit.plots.trajectory import base_layer
 from colloidkit.workflows.properties import static_properties
 from colloidkit.workflows.sweep import run_sweep
@@ -231,3 +232,45 @@ def test_energy_contour_title_names_the_potential_kind(run_dir):
 def test_curve_labels_name_the_swept_axis_not_kind():
     group = (("hydrodynamics.kind", "dilute"), ("constraint.kind", "base"), ("lattice.phi", "0.3"))
     assert curve_label(group) == "hydrodynamics=dilute, constraint=base, phi=0.3"
+
+
+def _symmetry_sweep(root):
+    """A sweep table over run.symmetry_breaking x shear rate, stress rising with the level."""
+    rates, levels = (0.01, 0.1), ("1e-06", "1e-04")
+    columns = ["flow.shear_rate", "run.symmetry_breaking", "key", "shear_rate", "shear_stress",
+               "uncertainty.shear_stress", "viscosity", "steady", "flowing", "wall_time_s",
+               "rhs_evals"]
+    table = []
+    for rate in rates:
+        for j, level in enumerate(levels):
+            key = f"r{rate}-l{level}"
+            run = root / "runs" / key
+            run.mkdir(parents=True)
+            (run / "config.resolved.yaml").write_text(yaml.safe_dump(
+                {"flow": {"mode": "rate", "shear_rate": rate}}))
+            stress = rate * (2.0 + j)
+            table.append({"flow.shear_rate": rate, "run.symmetry_breaking": level, "key": key,
+                          "shear_rate": rate, "shear_stress": stress,
+                          "uncertainty.shear_stress": 0.01 * stress, "viscosity": stress / rate,
+                          "steady": "False", "flowing": "True", "wall_time_s": 1.0,
+                          "rhs_evals": 100})
+    with open(root / "results.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(table)
+    return table
+
+
+def test_symmetry_band_spans_the_stress_over_the_breaking_levels_at_each_rate(tmp_path):
+    table = _symmetry_sweep(tmp_path)
+    pngs = plot_directory(tmp_path)
+    assert [p.stem for p in pngs] == ["rheology", "viscosity_parts", "symmetry_band"]
+    band = _csv(tmp_path / "figures" / "symmetry_band.csv")
+    assert sorted(r["key"] for r in band) == sorted(r["key"] for r in table)
+    rows = load_sweep(tmp_path)
+    figure = symmetry_band_figure(rows, "run.symmetry_breaking").figure
+    (fill,) = figure.axes[0].collections[:1]
+    ys = fill.get_paths()[0].vertices[:, 1]
+    stresses = [r["shear_stress"] for r in table]
+    assert min(ys) == pytest.approx(min(stresses)) and max(ys) == pytest.approx(max(stresses))
+    assert "symmetry_breaking = 1e-06, 1e-04" in _texts(figure)

@@ -1,6 +1,7 @@
 """The compiled state rate (``colloidkit.core.compiled``, built in: ``hydrodynamics.fused``) gives
-bit for bit what the component-by-component path gives, and the steppers that sweep their
-stages in it take exactly the same steps."""
+bit for bit what the component-by-component path gives, the integrators' stage sweeps over it
+are the Python recurrences, and the steppers that sweep their stages in it take exactly the
+same steps."""
 
 from __future__ import annotations
 
@@ -11,8 +12,13 @@ import pytest
 
 from colloidkit.config import parse_config
 from colloidkit.engine.runner import build_scene
-from colloidkit.integrators.rk import CashKarpStepper, add_combination
-from colloidkit.integrators.rkc import RKCStepper, chebyshev_coefficients, chebyshev_stage
+from colloidkit.integrators.rk import CashKarpStepper, add_combination, runge_kutta_stages
+from colloidkit.integrators.rkc import (
+    RKCStepper,
+    chebyshev_coefficients,
+    chebyshev_stage,
+    chebyshev_sweep,
+)
 from colloidkit_builtin.hydrodynamics.stokesian import OverlapError
 
 SCENE = {
@@ -63,13 +69,13 @@ def test_rkc_sweep_is_the_python_recurrence_bit_for_bit(builtin_registry, sectio
     f0 = python_rate(scene, y)
     s, h = 6, 2.5
     mu, nu, mu_t, gamma_t, _ = chebyshev_coefficients(s)
-    compiled = scene.compiled.chebyshev_sweep(y, f0, h, mu, nu, mu_t, gamma_t, s)
+    assert np.array_equal(scene.compiled.rate(y), f0)
+    compiled = chebyshev_sweep(scene.compiled.rate, y, f0, h, mu, nu, mu_t, gamma_t, s)
     prev2, prev = y, y + mu_t[1] * h * f0  # RKCStepper._trial's recurrence, in Python
     for j in range(2, s + 1):
         prev2, prev = prev, chebyshev_stage(y, prev, prev2, python_rate(scene, prev), f0,
                                             mu[j], nu[j], mu_t[j] * h, gamma_t[j] * h)
     assert np.array_equal(compiled, prev)
-    assert scene.compiled.evaluations == s - 1
 
 
 @pytest.mark.parametrize("sections", CASES[:3])
@@ -81,7 +87,7 @@ def test_runge_kutta_stages_are_the_python_stages_bit_for_bit(builtin_registry, 
     K[0] = python_rate(scene, y)
     reference = K.copy()
     h = 0.7
-    scene.compiled.runge_kutta_stages(y, h, A, K, n)
+    runge_kutta_stages(scene.compiled.rate, y, h, A, K, n)
     for j in range(1, n):
         reference[j] = python_rate(scene, add_combination(y, h, A[j], reference, j))
     assert np.array_equal(K, reference)
@@ -91,8 +97,7 @@ def run_steps(scene, y, stepper_class, compiled: bool, steps: int):
     def rhs(_t, yy):
         return python_rate(scene, yy)
 
-    rhs.compiled = scene.compiled if compiled else None
-    stepper = stepper_class(rhs, 0.0, y, 1e6)
+    stepper = stepper_class(rhs, 0.0, y, 1e6, compiled=scene.compiled if compiled else None)
     for _ in range(steps):
         stepper.step()
     return stepper
@@ -106,6 +111,7 @@ def test_steppers_take_identical_steps_with_and_without_it(builtin_registry, ste
     assert fast.t == slow.t
     assert np.array_equal(fast.y, slow.y)
     assert fast.nfev == slow.nfev
+    assert 0 < scene.compiled.evaluations < fast.nfev  # stages there, the rest in Python
 
 
 @pytest.mark.parametrize("hydrodynamics", ["far_field", "stokesian"])
@@ -113,26 +119,26 @@ def test_compiled_stress_mode_rate_meets_the_imposed_stress(builtin_registry, hy
     """The compiled state rate on its own (not against the components, which share its flow
     kernel): in stress mode at a sheared, relaxing lattice its S12 rate is the imposed stress,
     and its shear rate is the one at which a controlled-rate scene gives that stress."""
-    from colloidkit_builtin.hydrodynamics.fused import state_rate
-
     tau = 0.05
     scene, y = scene_for(builtin_registry, hydrodynamics={"kind": hydrodynamics},
                          flow={"mode": "stress", "shear_stress": tau})
     assert scene.compiled is not None
     y = sheared(y, 0.3)
-    dy = state_rate(y, scene.compiled.args)
+    dy = scene.compiled.rate(y)
     assert abs(dy[13] - tau) <= 1e-12 * tau  # QUADRATURES: strain = dy[9], S12 = dy[13]
     rate_scene, _ = scene_for(builtin_registry, hydrodynamics={"kind": hydrodynamics},
                               flow={"mode": "rate", "shear_rate": float(dy[9])})
     assert rate_scene.compiled is not None
-    back = state_rate(y, rate_scene.compiled.args)
+    back = rate_scene.compiled.rate(y)
     assert abs(back[13] - tau) <= 1e-12 * tau
     np.testing.assert_allclose(back[:9], dy[:9], rtol=1e-12, atol=1e-15)
 
 
-def test_only_the_builtin_lattice_sum_and_ewald_pairs_compile(builtin_registry):
+def test_a_subclass_overriding_what_a_kernel_computes_keeps_the_component_path(
+        builtin_registry):
     assert scene_for(builtin_registry, hydrodynamics={"kind": "dilute"})[0].compiled is None
     from colloidkit_builtin.electrostatics.debye_huckel import DebyeHuckel
+    from colloidkit_builtin.hydrodynamics.stokesian import Stokesian
 
     class Shifted(DebyeHuckel):
         """A subclass that changes the stress: must not be compiled as Debye-Hueckel."""
@@ -141,10 +147,55 @@ def test_only_the_builtin_lattice_sum_and_ewald_pairs_compile(builtin_registry):
             v, s = super().energy_and_stress(lattice)
             return v, 2.0 * s
 
+    class Thicker(Stokesian):
+        """A subclass that changes R_TE: must not be compiled as Stokesian."""
+
+        def resistance(self, lattice):
+            return 1.5 * super().resistance(lattice)
+
     scene, _ = scene_for(builtin_registry)
     hook = builtin_registry.compiled_rate
-    assert hook(Shifted(scene.potential.params), scene.hydrodynamics, scene.relaxation_basis,
-                False, 0.01) is None
+    basis = scene.relaxation_basis
+    assert hook(Shifted(scene.potential.params), scene.hydrodynamics, basis, False, 0.01) is None
+    assert hook(scene.potential, Thicker(scene.hydrodynamics.params), basis, False, 0.01) is None
+    assert hook(scene.potential, scene.hydrodynamics, basis, False, 0.01) is not None
+
+
+def test_any_pair_potential_with_the_builtin_hydrodynamics_is_compiled(builtin_registry):
+    """The fused rate composes declared kernels, not known classes: a pair potential defined
+    here (Debye-Hueckel at twice the amplitude) is compiled and agrees with its components."""
+    import math
+
+    import numba
+
+    from colloidkit.geometry.lattice_sums import PairPotential, TailBound
+    from colloidkit_builtin.electrostatics.debye_huckel import DebyeHuckel
+
+    @numba.njit(cache=True)
+    def doubled(r, p):
+        u = 2.0 * math.exp(-p[0] * (r - 2.0)) / r
+        return u, -u * (p[0] + 1.0 / r), u * (p[0] ** 2 + 2.0 * p[0] / r + 2.0 / r ** 2)
+
+    class Doubled(PairPotential):
+        name = "doubled"
+        pair = doubled
+        Params = DebyeHuckel.Params
+
+        def pair_parameters(self):
+            return (self.params.kappa,)
+
+        def tail_bound(self):
+            k = self.params.kappa
+            return TailBound(k, (2.0, 0, 0, 0), (2.0, 2 * k, 0, 0), (3.5, 3.5 * k, 0.5 * k * k, 0))
+
+    scene, y = scene_for(builtin_registry, hydrodynamics={"kind": "far_field"})
+    pot = Doubled(DebyeHuckel.Params(kappa=2.0))
+    compiled = builtin_registry.compiled_rate(pot, scene.hydrodynamics, scene.relaxation_basis,
+                                              False, 0.01)
+    assert compiled is not None
+    scene.potential = pot
+    y = sheared(y, 0.2)
+    assert np.array_equal(compiled.rate(y), python_rate(scene, y))
 
 
 def test_a_nonlinear_constraint_keeps_the_component_path(builtin_registry):
@@ -165,4 +216,4 @@ def test_contact_in_a_compiled_stage_raises_the_overlap_error(builtin_registry):
     squeezed[:9] *= 0.7  # nearest neighbours closer than 2a
     K = np.zeros((6, y.size))
     with pytest.raises(OverlapError, match="overlap"):
-        scene.compiled.runge_kutta_stages(squeezed, 0.0, CashKarpStepper.A, K, 6)
+        runge_kutta_stages(scene.compiled.rate, squeezed, 0.0, CashKarpStepper.A, K, 6)

@@ -12,6 +12,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 from colloidkit.core import hookspecs
+from colloidkit.core.compiled import CompiledRate, KernelSpec, kernel
 from colloidkit.integrators import (
     Auto,
     CashKarp,
@@ -526,3 +527,35 @@ def test_a_trial_state_the_model_rejects_shortens_the_step(stepper_class):
     while not stepper.finished:
         stepper.step()
     assert stepper.y[0] == pytest.approx(np.exp(-3.0), rel=1e-5)  # global error ~1e3 rtol
+
+
+@kernel
+def _decay_rate(y: np.ndarray, rates: np.ndarray) -> np.ndarray:
+    """dy/dt = -rates y, entry by entry: an autonomous state rate in compiled code."""
+    return -rates * y
+
+
+@pytest.mark.parametrize("name", ["cash_karp", "dopri5", "rkc", "auto"])
+def test_stages_swept_in_a_compiled_rate_are_the_python_steps(name):
+    """Any compiled state rate handed to a stepper as ``compiled=`` is swept with the arithmetic
+    of the Python stages: the same steps to the last bit (auto hands it to both its phases; the
+    rates 1 and 3e3 make it switch to RKC)."""
+    rates = np.array([1.0, 3e3])
+    compiled = CompiledRate(KernelSpec(_decay_rate, rates))
+
+    def fun(_t, y):
+        return -rates * y
+
+    integrator = ALL[name](ALL[name].Params(rtol=1e-7, atol=1e-10))
+    fast = integrator.stepper(fun, 0.0, np.ones(2), 2.0, compiled=compiled)
+    slow = integrator.stepper(fun, 0.0, np.ones(2), 2.0)
+    methods = set()
+    while not fast.finished:
+        fast.step()
+        slow.step()
+        methods.add(fast.method)
+        assert fast.t == slow.t and np.array_equal(fast.y, slow.y)
+    assert fast.nfev == slow.nfev
+    assert 0 < compiled.evaluations < fast.nfev
+    if name == "auto":
+        assert methods == {"cash_karp", "rkc"}

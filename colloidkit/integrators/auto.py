@@ -40,8 +40,15 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
+from colloidkit.core.compiled import CompiledRate
 from colloidkit.core.interfaces import Integrator
-from colloidkit.integrators.base import RHS, BaseStepper, IntegratorParams, stepper_options
+from colloidkit.integrators.base import (
+    CONVERGENCE_KNOBS,
+    RHS,
+    BaseStepper,
+    IntegratorParams,
+    stepper_options,
+)
 from colloidkit.integrators.rk import CashKarpStepper
 from colloidkit.integrators.rkc import RKCStepper
 from colloidkit.integrators.stiff import BDFStepper, RadauStepper, ScipyStepper
@@ -100,9 +107,11 @@ class AutoStepper(BaseStepper):
         stiff_tolerance_factor: float = 1e-3,
         start_method: str = "cash_karp",
         jac=None,
+        compiled: CompiledRate | None = None,
     ) -> None:
         super().__init__(
-            fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step, max_steps=max_steps
+            fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step, max_steps=max_steps,
+            compiled=compiled,
         )
         self._stiff_class = _STIFF_STEPPERS[stiff_method]
         self._jac = jac
@@ -120,8 +129,11 @@ class AutoStepper(BaseStepper):
     def _start(
         self, cls: type[Stepper], first_step: float | None
     ) -> Stepper:
+        scipy = issubclass(cls, ScipyStepper)
         extra = {} if cls is CashKarpStepper else {"jac": self._jac}
-        factor = self.stiff_tolerance_factor if issubclass(cls, ScipyStepper) else 1.0
+        if not scipy:
+            extra["compiled"] = self.compiled
+        factor = self.stiff_tolerance_factor if scipy else 1.0
         stepper = cls(
             self._user_fun,
             self.t,
@@ -183,6 +195,7 @@ class Auto(Integrator):
 
     name = "auto"
     Params = AutoParams
+    convergence_knobs = CONVERGENCE_KNOBS
 
     def stepper(
         self,
@@ -194,15 +207,18 @@ class Auto(Integrator):
         jac=None,
         *,
         start_method: str = "cash_karp",
+        compiled: CompiledRate | None = None,
     ) -> AutoStepper:
         """A switching stepper from (t0, y0) towards t_bound; ``start_method`` is the phase to
         start in ("cash_karp" or the stiff method), e.g. a restarted stepper's ``method``;
-        ``jac`` is handed to the stiff phase."""
+        ``jac`` is handed to the stiff phase, ``compiled`` (``fun`` in compiled code) to the
+        explicit ones (Cash-Karp, RKC)."""
         options = stepper_options(self.params)
         return AutoStepper(fun, t0, y0, t_bound, first_step, start_method=start_method, jac=jac,
-                           **options)
+                           compiled=compiled, **options)
 
-    def restart(self, previous, fun, y, t_bound, jac=None):
+    def restart(self, previous, fun, y, t_bound, jac=None, *,
+                compiled: CompiledRate | None = None):
         """Continue ``previous`` from ``y`` in the phase (explicit or stiff) it had reached."""
         return self.stepper(fun, previous.t, y, t_bound, first_step=previous.h_last, jac=jac,
-                            start_method=previous.method)
+                            start_method=previous.method, compiled=compiled)

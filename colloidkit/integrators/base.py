@@ -14,6 +14,7 @@ import numba
 import numpy as np
 from pydantic import Field
 
+from colloidkit.core.compiled import CompiledRate
 from colloidkit.core.interfaces import Params, Stepper
 from colloidkit.integrators.errors import IntegrationError
 
@@ -28,6 +29,17 @@ class IntegratorParams(Params):
     max_step: float | None = Field(None, gt=0, description="largest step size (time units); "
                                    "None: no limit")
     max_steps: int = Field(10_000_000, gt=0, description="accepted steps before giving up")
+
+
+#: What a work-precision study varies (``colloidkit.workflows.convergence``): the tolerances'
+#: study values, their tight reference and the long-window reference's (whose discretisation
+#: error stays far below its averaging error), and the methods compared at one tolerance.
+CONVERGENCE_KNOBS: dict[str, dict] = {
+    "rtol": {"values": (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9), "reference": 1e-10,
+             "long_reference": 1e-8},
+    "atol": {"values": (), "reference": 1e-13, "long_reference": 1e-11},
+    "kind": {"values": ("cash_karp", "dopri5", "radau", "lsoda"), "with": {"rtol": 1e-7}},
+}
 
 
 def stepper_options(params: IntegratorParams) -> dict:
@@ -69,7 +81,9 @@ class BaseStepper(Stepper):
 
     Attributes: ``t``, ``y`` (a copy, in y0's shape), ``nfev`` (calls of ``fun``), ``n_steps``
     (accepted steps), ``h_last`` (size of the last accepted step, None before the first),
-    ``method`` (registry name of the method taking the steps).
+    ``method`` (registry name of the method taking the steps), ``compiled`` (the state rate
+    in compiled code, ``colloidkit.core.compiled.CompiledRate``, or None: steppers that sweep
+    their stages there do so, the others call ``fun``).
     """
 
     method: str
@@ -85,9 +99,12 @@ class BaseStepper(Stepper):
         atol: float,
         max_step: float,
         max_steps: int,
+        compiled: CompiledRate | None = None,
     ) -> None:
         y0 = np.array(y0, dtype=float)  # always a copy
         self._user_fun = fun
+        # without ``compiled``, a right-hand side's own ``fun.compiled`` (None if it has none)
+        self.compiled = compiled if compiled is not None else getattr(fun, "compiled", None)
         self._shape = y0.shape
         self._y = y0.reshape(-1)
         self.t = float(t0)

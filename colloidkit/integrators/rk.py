@@ -27,6 +27,7 @@ from pydantic import Field
 from colloidkit.core.compiled import CompiledRate
 from colloidkit.core.interfaces import Integrator
 from colloidkit.integrators.base import (
+    CONVERGENCE_KNOBS,
     RHS,
     BaseStepper,
     IntegratorParams,
@@ -55,6 +56,18 @@ def add_combination(y: np.ndarray, h: float, coeffs: np.ndarray, K: np.ndarray, 
     return out
 
 
+@numba.njit(cache=True)
+def runge_kutta_stages(rate, y: np.ndarray, h: float, A: np.ndarray, K: np.ndarray, n: int
+                       ) -> None:
+    """K[j] = rate(y + h sum_{i<j} A[j, i] K[i]), j = 1 .. n-1, given K[0], for a compiled
+    autonomous state rate ``rate`` (a ``KernelSpec``; the arithmetic of ``rk_step``); stops
+    after a non-finite stage (the caller checks K)."""
+    for j in range(1, n):
+        K[j] = rate(add_combination(y, h, A[j], K, j))
+        if not all_finite(K[j]):
+            return
+
+
 def rk_step(
     fun: RHS,
     t: float,
@@ -74,15 +87,16 @@ def rk_step(
     Fills ``K`` (one row per stage, ``K[0] = f``). For an FSAL tableau the last stage is
     evaluated at y_new, so ``K[-1] = f(t + h, y_new)``. Returns None as soon as a stage is
     non-finite or its evaluation raises FloatingPointError (a state the model rejects, such
-    as overlapping spheres: the step is retried shorter). With ``compiled`` (an autonomous
-    ``fun``'s CompiledRate) the stages before y_new are evaluated there, with the same
-    arithmetic.
+    as overlapping spheres: the step is retried shorter). With ``compiled`` (the same state
+    rate as ``fun``, autonomous, in compiled code) the stages before y_new are evaluated by
+    ``runge_kutta_stages``, with the same arithmetic.
     """
     n_explicit = len(C) - 1 if fsal else len(C)
     K[0] = f
     try:
         if compiled is not None:
-            compiled.runge_kutta_stages(y, h, A, K, n_explicit)
+            compiled.evaluations += n_explicit - 1
+            runge_kutta_stages(compiled.rate, y, h, A, K, n_explicit)
             if not all_finite(K[1:n_explicit]):
                 return None
         else:
@@ -167,9 +181,11 @@ class RungeKuttaStepper(BaseStepper):
         min_factor: float = 0.2,
         max_factor: float = 10.0,
         pi_beta: float = 0.0,
+        compiled: CompiledRate | None = None,
     ) -> None:
         super().__init__(
-            fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step, max_steps=max_steps
+            fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step, max_steps=max_steps,
+            compiled=compiled,
         )
         self.safety, self.min_factor, self.max_factor = safety, min_factor, max_factor
         self._beta = pi_beta
@@ -177,7 +193,6 @@ class RungeKuttaStepper(BaseStepper):
         self._err_prev = 1e-4
         self._h_abs = self._start_explicit(first_step, self.error_order)
         self._K = np.empty((self.n_stages, self._y.size))
-        self._compiled: CompiledRate | None = getattr(fun, "compiled", None)
         self.h_lambda = math.nan
 
     @property
@@ -199,10 +214,10 @@ class RungeKuttaStepper(BaseStepper):
             if self.direction * (t_new - self.t_bound) > 0:
                 t_new = self.t_bound
             h = t_new - t
-            if self._compiled is not None:
+            if self.compiled is not None:
                 self.nfev += self.n_explicit - 1  # the stages after K[0], evaluated there
             trial = rk_step(self._fun, t, y, self._f, h, self.A, self.B, self.C, self.E,
-                            self.fsal, self._K, self._compiled)
+                            self.fsal, self._K, self.compiled)
             rejections += 1
             if trial is None:
                 cause = "non-finite derivative"
@@ -304,16 +319,19 @@ class ExplicitRungeKutta(Integrator):
     """An adaptive explicit Runge-Kutta integrator; ``stepper_class`` carries the tableau."""
 
     Params = ExplicitRungeKuttaParams
+    convergence_knobs = CONVERGENCE_KNOBS
     stepper_class: ClassVar[type[RungeKuttaStepper]]
 
     def stepper(
         self, fun: RHS, t0: float, y0: np.ndarray, t_bound: float, first_step: float | None = None,
-        jac=None,
+        jac=None, *, compiled: CompiledRate | None = None,
     ) -> RungeKuttaStepper:
-        """A stepper from (t0, y0) towards t_bound with this integrator's parameters.
+        """A stepper from (t0, y0) towards t_bound with this integrator's parameters; with
+        ``compiled`` (``fun`` in compiled code) the stages are swept there.
 
         ``jac`` is accepted for a uniform interface and ignored (explicit method)."""
-        return self.stepper_class(fun, t0, y0, t_bound, first_step, **stepper_options(self.params))
+        return self.stepper_class(fun, t0, y0, t_bound, first_step, compiled=compiled,
+                                  **stepper_options(self.params))
 
 
 class CashKarp(ExplicitRungeKutta):

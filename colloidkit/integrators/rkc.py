@@ -26,8 +26,10 @@ from collections.abc import Callable
 import numba
 import numpy as np
 
+from colloidkit.core.compiled import CompiledRate
 from colloidkit.core.interfaces import Integrator
 from colloidkit.integrators.base import (
+    CONVERGENCE_KNOBS,
     RHS,
     BaseStepper,
     IntegratorParams,
@@ -112,6 +114,21 @@ def chebyshev_stage(y: np.ndarray, prev: np.ndarray, prev2: np.ndarray, fj: np.n
 
 
 @numba.njit(cache=True)
+def chebyshev_sweep(rate, y: np.ndarray, f0: np.ndarray, h: float, mu: np.ndarray,
+                    nu: np.ndarray, mu_t: np.ndarray, gamma_t: np.ndarray, s: int) -> np.ndarray:
+    """Y_s, the last stage of the s-stage RKC recurrence from (y, f0 = rate(y)), for a compiled
+    autonomous state rate ``rate`` (a ``KernelSpec``; the arithmetic of ``RKCStepper._trial``,
+    s - 1 evaluations)."""
+    prev2 = y
+    prev = y + mu_t[1] * h * f0
+    for j in range(2, s + 1):
+        fj = rate(prev)
+        prev2, prev = prev, chebyshev_stage(y, prev, prev2, fj, f0, mu[j], nu[j],
+                                            mu_t[j] * h, gamma_t[j] * h)
+    return prev
+
+
+@numba.njit(cache=True)
 def error_estimate(y: np.ndarray, y_new: np.ndarray, f0: np.ndarray, f_new: np.ndarray,
                    h: float) -> np.ndarray:
     """SSV's local error estimate (12 (y - y_new) + 6 h (f0 + f_new)) / 15."""
@@ -160,9 +177,11 @@ class RKCStepper(BaseStepper):
         max_step: float = math.inf,
         max_steps: int = 10_000_000,
         jac: Jacobian | None = None,
+        compiled: CompiledRate | None = None,
     ) -> None:
         super().__init__(
-            fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step, max_steps=max_steps
+            fun, t0, y0, t_bound, rtol=rtol, atol=atol, max_step=max_step, max_steps=max_steps,
+            compiled=compiled,
         )
         self._jac = jac
         self._h_abs = self._start_explicit(first_step, 2)
@@ -207,10 +226,11 @@ class RKCStepper(BaseStepper):
         s = stages_for(abs(h) * self.spectral_radius)
         mu, nu, mu_t, gamma_t, c = chebyshev_coefficients(s)
         y, f0, t = self._y, self._f, self.t
-        compiled = getattr(self._user_fun, "compiled", None)
+        compiled = self.compiled
         if compiled is not None:  # the same recurrence, every stage in compiled code
             self.nfev += s - 1
-            return compiled.chebyshev_sweep(y, f0, h, mu, nu, mu_t, gamma_t, s), s
+            compiled.evaluations += s - 1
+            return chebyshev_sweep(compiled.rate, y, f0, h, mu, nu, mu_t, gamma_t, s), s
         prev2, prev = y, y + mu_t[1] * h * f0
         for j in range(2, s + 1):
             fj = self._fun(t + c[j - 1] * h, prev)
@@ -266,12 +286,15 @@ class RKC(Integrator):
 
     name = "rkc"
     Params = IntegratorParams
+    convergence_knobs = CONVERGENCE_KNOBS
 
     def stepper(
         self, fun: RHS, t0: float, y0: np.ndarray, t_bound: float,
-        first_step: float | None = None, jac: Jacobian | None = None,
+        first_step: float | None = None, jac: Jacobian | None = None, *,
+        compiled: CompiledRate | None = None,
     ) -> RKCStepper:
         """A stepper from (t0, y0) towards t_bound; ``jac`` (optional) sets the spectral
-        radius, otherwise a power iteration on ``fun`` does."""
-        return RKCStepper(fun, t0, y0, t_bound, first_step, jac=jac,
+        radius, otherwise a power iteration on ``fun`` does; with ``compiled`` (``fun`` in
+        compiled code) the Chebyshev stages are swept there."""
+        return RKCStepper(fun, t0, y0, t_bound, first_step, jac=jac, compiled=compiled,
                           **stepper_options(self.params))

@@ -17,6 +17,7 @@ import numpy as np
 
 from colloidkit.core.interfaces import Integrator
 from colloidkit.integrators.base import (
+    CONVERGENCE_KNOBS,
     RHS,
     BaseStepper,
     IntegratorParams,
@@ -119,6 +120,7 @@ class ScipyIntegrator(Integrator):
     """An implicit integrator wrapping a scipy OdeSolver class."""
 
     Params = IntegratorParams
+    convergence_knobs = CONVERGENCE_KNOBS
     stepper_class: ClassVar[type[ScipyStepper]]
 
     def stepper(
@@ -129,8 +131,11 @@ class ScipyIntegrator(Integrator):
         t_bound: float,
         first_step: float | None = None,
         jac: Jacobian | None = None,
+        *,
+        compiled=None,
     ) -> ScipyStepper:
-        """A stepper from (t0, y0) towards t_bound; ``jac`` optional (finite differences)."""
+        """A stepper from (t0, y0) towards t_bound; ``jac`` optional (finite differences).
+        ``compiled`` is accepted for a uniform interface and ignored (scipy calls ``fun``)."""
         return self.stepper_class(
             fun, t0, y0, t_bound, first_step, jac=jac, **stepper_options(self.params)
         )

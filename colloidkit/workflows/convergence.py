@@ -1,26 +1,33 @@
 """Work-precision study of one scene: error of the time averages against run time, per knob.
 
-Two kinds of knob, two references (both at the tight settings ``REFERENCE``: integrator
-rtol 1e-10 / atol 1e-13, Ewald tolerance 1e-12, lattice-sum tolerance 1e-14; the fixed window
-also at lubrication cutoff 6):
+The knobs are declared by the scene's components: each component class (potential,
+hydrodynamics, integrator) may list ``convergence_knobs``, {parameter: knob} with the knob a
+mapping of
 
-* discretisation knobs (integrator and tolerance, Ewald and lattice-sum tolerances, lubrication
-  cutoff) are varied one at a time from the tight settings and averaged over the same fixed
-  window (``window`` cycles, the second half averaged), so the difference from the
-  fixed-window reference is their error alone, not a difference of averaging windows;
+* ``values``: the settings the study runs (may be empty);
+* ``reference``: the tight setting of both references;
+* ``long_reference`` (optional): the long-window reference's setting instead;
+* ``model_choice`` (optional, True): the long-window reference keeps the scene's own value (a
+  model choice such as the lubrication cutoff, measured by its own fixed-window rows);
+* ``with`` (optional): further parameters of the same section set alongside each value (the
+  integrator methods compared at one tolerance).
+
+Two kinds of knob, two references:
+
+* discretisation knobs (every declared knob with values) are varied one at a time from the
+  tight settings and averaged over the same fixed window (``window`` cycles, the second half
+  averaged), so the difference from the fixed-window reference is their error alone, not a
+  difference of averaging windows;
 * averaging knobs (``run.steady_tol``, ``run.cycles``) and all defaults together (the scene as
   configured) are compared with the long-window reference (``LONG_WINDOW`` times as many
-  cycles, integrator rtol 1e-8, the scene's own lubrication cutoff): their error is that of the
-  finite averaging window plus the numerics, the error a user gets for the model configured.
-  Both references average the second half of their window with smooth weights
-  (``analysis.unsteady_averages``), accurate for quasi-periodic motion.
+  cycles): their error is that of the finite averaging window plus the numerics, the error a
+  user gets for the model configured. Both references average the second half of their window
+  with smooth weights (``analysis.unsteady_averages``), accurate for quasi-periodic motion.
 
 For each setting: relative error of the time-averaged shear stress, viscosity, N1, N2; wall
 time; right-hand-side evaluations. Outputs: ``convergence.csv``, ``work_precision.png``
 (log-log error vs wall time, one curve per knob) and ``pareto.json`` (for 1e-2, 1e-3, 1e-4 in
-stress and viscosity: the cheapest discretisation and the cheapest averaging setting). The
-lubrication table has one resolution (``twosphere``: interpolation < 1e-8, series ~1e-5 near
-contact; docs/resistance_functions.md), so it is not a knob here.
+stress and viscosity: the cheapest discretisation and the cheapest averaging setting).
 """
 
 from __future__ import annotations
@@ -33,28 +40,17 @@ from pathlib import Path
 from typing import Any
 
 from colloidkit.config import apply_overrides, apply_settings, parse_config, read_yaml
+from colloidkit.core.registry import registry
 from colloidkit.io.files import write_json, write_text
 from colloidkit.workflows.sweep import RunSpec, local_pool, run_chain, sweep_lock
 
-REFERENCE = {
-    "integrator.rtol": 1e-10, "integrator.atol": 1e-13, "potential.tolerance": 1e-14,
-}
-HYDRO_REFERENCE = {"hydrodynamics.ewald_tol": 1e-12}
-#: Lubrication cutoff of the fixed-window reference (full SD); the long window keeps the scene's.
-REFERENCE_LUBRICATION_CUTOFF = 6.0
+#: The sections whose component classes declare knobs, in the order the study runs them.
+KNOB_SECTIONS = ("integrator", "potential", "hydrodynamics")
 #: A steady tolerance no run meets: the run goes to max_cycles and averages its second half.
 NEVER_STEADY = 1e-14
-#: The long-window reference runs this many times the study's window, at a tolerance whose
+#: The long-window reference runs this many times the study's window, at settings whose
 #: discretisation error (the fixed-window rows show it) is far below its averaging error.
 LONG_WINDOW = 4
-LONG_INTEGRATOR = {"integrator.rtol": 1e-8, "integrator.atol": 1e-11}
-DISCRETISATION_KNOBS: dict[str, list[Any]] = {
-    "integrator.rtol": [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9],
-    "integrator.kind": ["cash_karp", "dopri5", "radau", "lsoda"],
-    "hydrodynamics.ewald_tol": [1e-3, 1e-4, 1e-6, 1e-8],
-    "potential.tolerance": [1e-4, 1e-6, 1e-9, 1e-12],
-    "hydrodynamics.lubrication_cutoff": [3.0, 3.5, 4.0, 5.0],
-}
 AVERAGING_KNOBS: dict[str, list[Any]] = {
     "run.steady_tol": [1e-1, 1e-2, 1e-3, 1e-4],
     "run.cycles": [1, 2, 3, 5],
@@ -65,31 +61,41 @@ ZERO_ERROR_DRAWN_AT = 1e-16
 TARGETS = (1e-2, 1e-3, 1e-4)
 
 
+def declared_knobs(base: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """{"section.parameter": knob} of the scene's components (module docstring)."""
+    config = parse_config(base)
+    reg = registry()
+    knobs = {}
+    for section in KNOB_SECTIONS:
+        cls = reg.get(section, getattr(config, section).kind)
+        for name, knob in getattr(cls, "convergence_knobs", {}).items():
+            knobs[f"{section}.{name}"] = knob
+    return knobs
+
+
+def references(knobs: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """The tight settings of both references: each knob's ``reference``."""
+    return {k: v["reference"] for k, v in knobs.items() if "reference" in v}
+
+
 def settings(base: dict[str, Any], window: int = 60
              ) -> list[tuple[str, Any, str, dict[str, Any]]]:
     """(knob, value, reference name, config data) of every run of the study; the first two are
     the references "fixed_window" and "long_window" (reference name "" for themselves)."""
-    kind = base.get("hydrodynamics", {}).get("kind")
-    has_ewald, has_lub = kind in ("stokesian", "far_field"), kind == "stokesian"
-    tight = dict(REFERENCE, **(HYDRO_REFERENCE if has_ewald else {}))
-    # the long window keeps the scene's lubrication cutoff (a model choice, measured by its
-    # own fixed-window rows), so the averaging rows measure averaging alone
-    long = apply_settings(base, {**tight, **LONG_INTEGRATOR, "run.steady_tol": NEVER_STEADY,
-                                 "run.max_cycles": LONG_WINDOW * window})
-    if has_lub:
-        tight["hydrodynamics.lubrication_cutoff"] = REFERENCE_LUBRICATION_CUTOFF
+    knobs = declared_knobs(base)
+    tight = references(knobs)
+    long = apply_settings(base, {
+        **{k: v.get("long_reference", tight[k]) for k, v in knobs.items()
+           if k in tight and not v.get("model_choice")},
+        "run.steady_tol": NEVER_STEADY, "run.max_cycles": LONG_WINDOW * window})
     fixed = apply_settings(base, {**tight, "run.steady_tol": NEVER_STEADY,
                                   "run.max_cycles": window})
     out = [("reference", "fixed_window", "", fixed), ("reference", "long_window", "", long)]
-    for knob, values in DISCRETISATION_KNOBS.items():
-        if (knob.startswith("hydrodynamics.ewald") and not has_ewald) or (
-                knob.startswith("hydrodynamics.lubrication") and not has_lub):
-            continue
-        for v in values:
-            extra = {knob: v}
-            if knob == "integrator.kind":
-                extra["integrator.rtol"] = 1e-7  # methods compared at one tolerance
-            out.append((knob, v, "fixed_window", apply_settings(fixed, extra)))
+    for knob, spec in knobs.items():
+        section = knob.split(".")[0]
+        extra = {f"{section}.{name}": value for name, value in spec.get("with", {}).items()}
+        for v in spec["values"]:
+            out.append((knob, v, "fixed_window", apply_settings(fixed, {knob: v, **extra})))
     for knob, values in AVERAGING_KNOBS.items():
         for v in values:
             out.append((knob, v, "long_window", apply_settings(base, {knob: v})))
@@ -123,7 +129,7 @@ def study(config_path: str | Path, out: Path, workers: int | None = None,
     for key in COMPARED:  # the fixed window against the long one: the averaging error of the
         rows[0][f"error_{key}"] = None  # window, not a discretisation error; left out
     paths = {"table": _table(out, rows), "pareto": _pareto(out, rows),
-             "plot": _plot(out, rows, config_path, window)}
+             "plot": _plot(out, rows, config_path, window, references(declared_knobs(base)))}
     return paths
 
 
@@ -163,7 +169,8 @@ def _pareto(out: Path, rows: list[dict]) -> Path:
     return out / "pareto.json"
 
 
-def _plot(out: Path, rows: list[dict], config_path: str | Path, window: int) -> Path:
+def _plot(out: Path, rows: list[dict], config_path: str | Path, window: int,
+          reference: dict[str, Any]) -> Path:
     from matplotlib.figure import Figure
 
     from colloidkit.io.files import atomic_path
@@ -184,7 +191,7 @@ def _plot(out: Path, rows: list[dict], config_path: str | Path, window: int) -> 
     ax.set_ylabel("relative error of time-averaged τ and η (the larger)")
     ax.set_title(f"work-precision: {Path(config_path).name}")
     ax.legend(fontsize=7)
-    fig.text(0.01, 0.01, f"reference: {json.dumps(REFERENCE)}, window {window} cycles "
+    fig.text(0.01, 0.01, f"reference: {json.dumps(reference)}, window {window} cycles "
              f"(long: {LONG_WINDOW * window}); {len(rows)} runs; an error of 0 is drawn at "
              f"{ZERO_ERROR_DRAWN_AT:g}", fontsize=6)
     path = out / "work_precision.png"

@@ -12,11 +12,12 @@ from conftest import random_unimodular
 from pydantic import ValidationError
 from scipy.linalg import expm
 
+from colloidkit.core.compiled import KernelSpec
 from colloidkit.geometry.lattice import build, lll_reduce, nearest_neighbour_distance
+from colloidkit.geometry.lattice_sums import SHELL, _geometry, _log_shell_sums, lattice_sum
 from colloidkit_builtin.electrostatics import plugin
-from colloidkit_builtin.electrostatics.debye_huckel import DebyeHuckel
-from colloidkit_builtin.electrostatics.derjaguin import Derjaguin
-from colloidkit_builtin.electrostatics.kernels import DEBYE_HUCKEL, lattice_sum, pair
+from colloidkit_builtin.electrostatics.debye_huckel import DebyeHuckel, debye_huckel_pair
+from colloidkit_builtin.electrostatics.derjaguin import Derjaguin, derjaguin_pair
 
 POTENTIALS = [DebyeHuckel, Derjaguin]
 CASES = [("fcc2", 0.33, 2.0), ("bcc", 0.2, 1.0), ("fcc1", 0.42, 7.6)]
@@ -174,9 +175,14 @@ def test_fcc1_and_fcc2_are_one_crystal_rotated_30_degrees(phi, kappa):
     assert g2 == pytest.approx(g1, rel=1e-11)
 
 
+def bound_pair(cls: type, kappa: float) -> KernelSpec:
+    """The pair function of ``cls`` bound to its parameters, as the lattice-sum driver takes it."""
+    return KernelSpec(cls.pair, np.array([kappa]))
+
+
 def _cut(kappa: float, x: np.ndarray, exponent: float) -> tuple[float, np.ndarray, float]:
     """Sums over the lattice points with exp(-kappa (r - 2)) > exp(-exponent)."""
-    return lattice_sum(DEBYE_HUCKEL, kappa, x, 2.0 + exponent / kappa)
+    return lattice_sum(bound_pair(DebyeHuckel, kappa), x, 2.0 + exponent / kappa)
 
 
 @pytest.mark.parametrize("row", table_ii_rows(), ids=ROW_ID)
@@ -197,7 +203,7 @@ def test_truncation_bound_covers_the_dropped_tail(cls, kind, phi, kappa):
     for with_modulus in (False, True):
         err = pot.truncation_error(x, with_modulus=with_modulus)
         v, s, g0 = pot.lattice_sums(x, with_modulus=with_modulus)
-        v_far, s_far, g_far = lattice_sum(pot.code, kappa, x, err.r_cut + 12.0 / kappa)
+        v_far, s_far, g_far = lattice_sum(bound_pair(cls, kappa), x, err.r_cut + 12.0 / kappa)
         assert abs(v_far - v) <= err.energy
         assert np.linalg.norm(s_far - s) <= err.stress
         if with_modulus:  # the time loop's sums skip G0
@@ -212,10 +218,10 @@ def test_truncation_bound_covers_the_dropped_tail(cls, kind, phi, kappa):
 @pytest.mark.parametrize("cls", POTENTIALS)
 def test_cutoff_geometry_is_the_shortest_vector_and_a_lower_bound_of_the_sums(cls):
     """p is half the shortest lattice vector for any basis (brute-force search), and the shell
-    sums that scale the tolerance never exceed the full sums (every term is positive)."""
-    from colloidkit_builtin.electrostatics.kernels import SHELL, _geometry, _log_shell_sums
-
+    sums that scale the tolerance never exceed the full sums (every term is positive), with the
+    potential's own log terms and with those the driver takes from u and u'."""
     pot = cls.from_dict({"kappa": 2.0})
+    pair, log_pair = pot.sum_arguments()[:2]
     rng = np.random.default_rng(7)
     for x in (build("fcc2", 0.33), sheared(build("bcc", 0.2), 0.3)):
         shortest = nearest_neighbour_distance(x)
@@ -223,7 +229,9 @@ def test_cutoff_geometry_is_the_shortest_vector_and_a_lower_bound_of_the_sums(cl
             basis = np.ascontiguousarray(basis)
             _, det, p, ell, shell = _geometry(basis)
             assert p == pytest.approx(shortest / 2, rel=1e-12)
-            log_u, log_f = _log_shell_sums(pot.code, 2.0, shell, SHELL * ell)
+            log_u, log_f = _log_shell_sums(pair, log_pair, shell, SHELL * ell)
+            derived = _log_shell_sums(pair, None, shell, SHELL * ell)
+            assert derived == pytest.approx((log_u, log_f), rel=1e-13)
             v, s, _ = pot.lattice_sums(basis, with_modulus=False)
             phi = 4 * np.pi / 3 / det
             assert phi * math.exp(log_u) <= v
@@ -245,11 +253,12 @@ def test_derjaguin_pair_energy_tends_to_r_over_2_times_debye_huckel(gap):
     r = 2.0 + gap
     for kappa_gap in (20.0, 35.0):
         kappa = kappa_gap / gap
-        ratio = pair(1, kappa, r)[0] / pair(0, kappa, r)[0]
+        ratio = derjaguin_pair(r, np.array([kappa]))[0] / debye_huckel_pair(r, np.array([kappa]))[0]
         assert ratio == pytest.approx(r / 2, rel=2 * math.exp(-kappa_gap))
         assert abs(ratio - 1.0) < gap
     # at kappa xi = 1 they differ by ~15 %: (r/2) e ln(1 + 1/e)
-    ratio = pair(1, 1 / gap, r)[0] / pair(0, 1 / gap, r)[0]
+    p = np.array([1 / gap])
+    ratio = derjaguin_pair(r, p)[0] / debye_huckel_pair(r, p)[0]
     assert ratio == pytest.approx(r / 2 * math.e * math.log1p(1 / math.e), rel=1e-12)
     assert abs(ratio - 1.0) > 0.1
 
@@ -266,14 +275,29 @@ def test_derjaguin_lattice_sums_tend_to_d_over_2_times_debye_huckel(kappa):
     assert g_d / g_dh == pytest.approx(d / 2, rel=2.5 / (kappa * d))
 
 
-@pytest.mark.parametrize("code", [0, 1])
-def test_pair_derivatives_are_consistent(code):
-    kappa = 3.0
+@pytest.mark.parametrize("cls", POTENTIALS)
+def test_pair_derivatives_are_consistent(cls):
+    p = np.array([3.0])
     for r in (2.1, 2.7, 5.0):
-        _, du, d2u = pair(code, kappa, r)
+        _, du, d2u = cls.pair(r, p)
         for order, exact in ((0, du), (1, d2u)):
-            numeric = first_derivative(lambda h, r=r, o=order: pair(code, kappa, r + h)[o], 1e-4)
+            numeric = first_derivative(lambda h, r=r, o=order: cls.pair(r + h, p)[o], 1e-4)
             assert exact == pytest.approx(numeric)
+
+
+@pytest.mark.parametrize("cls", POTENTIALS)
+@pytest.mark.parametrize("kappa", [1.0, 7.6, 16.0])
+def test_tail_bound_majorises_each_term_beyond_contact(cls, kappa):
+    """|u|, |u' r| and |r^2 ((u'' - u'/r)/4 - u'/r)| below their declared majorants."""
+    pot = cls.from_dict({"kappa": kappa})
+    tail = pot.tail_bound()
+    p = np.array([kappa])
+    for r in np.linspace(2.0, 2.0 + 40.0 / kappa, 50):
+        u, du, d2u = cls.pair(r, p)
+        terms = (abs(u), abs(du * r), abs(r * r * ((d2u - du / r) / 4 - du / r)))
+        powers = np.array([1 / r, 1.0, r, r * r]) * math.exp(-kappa * (r - 2.0))
+        for term, coef in zip(terms, (tail.energy, tail.stress, tail.modulus), strict=True):
+            assert term <= np.dot(coef, powers) * (1 + 1e-12)
 
 
 @pytest.mark.parametrize("cls", POTENTIALS)

@@ -25,23 +25,15 @@ def colloidkit_register_commands(cli):
 @hookimpl
 def colloidkit_compiled_rate(potential, hydrodynamics, relaxation_basis, stress_controlled,
                              control):
-    """The fused state rate (``hydrodynamics.fused``) for the built-in lattice-sum potentials
-    with the built-in far-field or Stokesian hydrodynamics (exact types, so that a subclass
-    overriding a method keeps the component path); None for anything else."""
-    import sys
+    """The fused state rate (``hydrodynamics.fused``) of a potential and a hydrodynamics model
+    that both declare compiled kernels (``colloidkit.core.compiled.kernel_spec``: a subclass
+    overriding a method its kernel computes keeps the component path); None otherwise."""
+    from colloidkit.core.compiled import kernel_spec
 
-    stokesian = sys.modules.get("colloidkit_builtin.hydrodynamics.stokesian")
-    kernels = sys.modules.get("colloidkit_builtin.electrostatics.kernels")
-    if stokesian is None or kernels is None:  # neither is in use
-        return None
-    if type(hydrodynamics) not in (stokesian.FarField, stokesian.Stokesian):
-        return None
-    lattice_sum = kernels.LatticeSumPotential
-    if not (isinstance(potential, lattice_sum)
-            and potential.code in (kernels.DEBYE_HUCKEL, kernels.DERJAGUIN)
-            and type(potential).lattice_sums is lattice_sum.lattice_sums
-            and type(potential).energy_and_stress is lattice_sum.energy_and_stress):
+    potential_kernel, hydrodynamics_kernel = kernel_spec(potential), kernel_spec(hydrodynamics)
+    if potential_kernel is None or hydrodynamics_kernel is None:
         return None
     from colloidkit_builtin.hydrodynamics.fused import compiled_rate
 
-    return compiled_rate(potential, hydrodynamics, relaxation_basis, stress_controlled, control)
+    return compiled_rate(potential, hydrodynamics, potential_kernel, hydrodynamics_kernel,
+                         relaxation_basis, stress_controlled, control)

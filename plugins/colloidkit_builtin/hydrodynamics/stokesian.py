@@ -21,6 +21,7 @@ affinely and only the torque-free condition is active (forces vanish by inversio
 from __future__ import annotations
 
 import functools
+from typing import Any, ClassVar
 
 import numpy as np
 from pydantic import Field
@@ -143,27 +144,35 @@ class StokesianParams(FarFieldParams):
                                       description="pairs with r/a below this get R2B - R2B_inf")
 
 
+#: Study values and tight reference of the Ewald tolerance (``colloidkit.workflows.convergence``).
+EWALD_KNOB = {"values": (1e-3, 1e-4, 1e-6, 1e-8), "reference": 1e-12}
+
+
 class FarField(Hydrodynamics):
     """Leading multipole hydrodynamics only: R = M^-1 (paper Sec. III D, Fig. 11)."""
 
     name = "far_field"
     Params = FarFieldParams
+    #: the methods the compiled kernel (``compiled_kernel``) computes
+    compiled_methods: ClassVar[tuple[str, ...]] = ("resistance",)
+    convergence_knobs: ClassVar[dict[str, dict[str, Any]]] = {"ewald_tol": EWALD_KNOB}
 
     def __init__(self, params: FarFieldParams | None = None) -> None:
         from colloidkit_builtin.hydrodynamics import stokesian_kernels as kern
 
         super().__init__(params)
         self._kernel = kern.far_field_resistance_te
-        self._fixed = _fixed_ewald_arguments(self.params.ewald_tol)
+        self._fixed = (ORIGIN, *_fixed_ewald_arguments(self.params.ewald_tol))
 
-    def kernel_arguments(self) -> tuple[tuple, None]:
-        """(Ewald arguments, None): the X-independent kernel arguments after (cell, positions),
-        and no lubrication (for compiled callers such as ``hydrodynamics.fused``)."""
-        return self._fixed, None
+    def compiled_kernel(self):
+        """``resistance`` in compiled code (``colloidkit.core.compiled``)."""
+        from colloidkit.core.compiled import KernelSpec
+        from colloidkit_builtin.hydrodynamics.stokesian_kernels import far_field_kernel
+
+        return KernelSpec(far_field_kernel, self._fixed)
 
     def resistance(self, lattice: np.ndarray) -> np.ndarray:
-        return self._kernel(np.ascontiguousarray(lattice, dtype=np.float64), ORIGIN,
-                            *self._fixed)
+        return self._kernel(np.ascontiguousarray(lattice, dtype=np.float64), *self._fixed)
 
 
 class Stokesian(Hydrodynamics):
@@ -171,6 +180,13 @@ class Stokesian(Hydrodynamics):
 
     name = "stokesian"
     Params = StokesianParams
+    compiled_methods: ClassVar[tuple[str, ...]] = ("resistance",)
+    #: the lubrication cutoff is a model choice: the long-window reference keeps the scene's
+    convergence_knobs: ClassVar[dict[str, dict[str, Any]]] = {
+        "ewald_tol": EWALD_KNOB,
+        "lubrication_cutoff": {"values": (3.0, 3.5, 4.0, 5.0), "reference": 6.0,
+                               "model_choice": True},
+    }
 
     def __init__(self, params: StokesianParams | None = None) -> None:
         from colloidkit_builtin.hydrodynamics import stokesian_kernels as kern
@@ -178,15 +194,16 @@ class Stokesian(Hydrodynamics):
         super().__init__(params)
         self._kernel = kern.stokesian_resistance_te
         # X-independent arguments and tables: built once, outside the time loop
-        self._ewald = _fixed_ewald_arguments(self.params.ewald_tol)
-        self._lubrication = (float(self.params.lubrication_cutoff), *lubrication_tables())
-        self._fixed = (*self._ewald, *self._lubrication)
+        self._fixed = (ORIGIN, *_fixed_ewald_arguments(self.params.ewald_tol),
+                       float(self.params.lubrication_cutoff), *lubrication_tables())
 
-    def kernel_arguments(self) -> tuple[tuple, tuple]:
-        """(Ewald arguments, lubrication arguments): the X-independent kernel arguments after
-        (cell, positions), for compiled callers such as ``hydrodynamics.fused``."""
-        return self._ewald, self._lubrication
+    def compiled_kernel(self):
+        """``resistance`` in compiled code (``colloidkit.core.compiled``)."""
+        from colloidkit.core.compiled import KernelSpec
+        from colloidkit_builtin.hydrodynamics.stokesian_kernels import stokesian_kernel
+
+        return KernelSpec(stokesian_kernel, self._fixed)
 
     def resistance(self, lattice: np.ndarray) -> np.ndarray:
-        return _checked(*self._kernel(np.ascontiguousarray(lattice, dtype=np.float64), ORIGIN,
+        return _checked(*self._kernel(np.ascontiguousarray(lattice, dtype=np.float64),
                                       *self._fixed))

@@ -6,6 +6,9 @@ For N particles in a periodic cell (columns of ``cell``, radius 1), every ordere
 dR = R2B(r) - R2B_inf(r) (eq. 10) from alpha's side: its 11x11 self block to (alpha, alpha) and
 its coupling block to (alpha, beta). dR is assembled from the difference of the exact two-sphere
 scalars and the same scalars of the far-field two-body model, both interpolated from tables.
+
+``far_field_kernel`` and ``stokesian_kernel`` are the models' compiled kernels
+(``colloidkit.core.compiled``): R_TE of a lattice X with the X-independent arguments bound.
 """
 
 from __future__ import annotations
@@ -13,7 +16,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from colloidkit.core.compiled import kernel
 from colloidkit_builtin.hydrodynamics._ewald_kernels import ewald_mobility
+from colloidkit_builtin.hydrodynamics.stokesian import OverlapError
 from colloidkit_builtin.hydrodynamics.twosphere.assemble import (
     add_sphere_one_blocks,
     pair_scratch,
@@ -179,3 +184,20 @@ def stokesian_resistance_te(cell, positions, xi, s_r, s_k, basis, bsym, s_cut, x
     if r_min <= 2.0:
         return np.full((5, 5), np.nan), r_min
     return stress_resistance(grand + correction, abs(np.linalg.det(cell))), r_min
+
+
+@kernel
+def far_field_kernel(x: np.ndarray, args: tuple) -> np.ndarray:
+    """R_TE of ``far_field_resistance_te`` for lattice X; ``args`` = (positions, *Ewald
+    arguments)."""
+    return far_field_resistance_te(x, *args)
+
+
+@kernel
+def stokesian_kernel(x: np.ndarray, args: tuple) -> np.ndarray:
+    """R_TE of ``stokesian_resistance_te`` for lattice X, OverlapError on contact; ``args`` =
+    (positions, *Ewald arguments, *lubrication arguments)."""
+    r5, r_min = stokesian_resistance_te(x, *args)
+    if r_min <= 2.0:
+        raise OverlapError("spheres overlap: centre distance <= 2")
+    return r5

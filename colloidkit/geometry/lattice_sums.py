@@ -1,53 +1,60 @@
-"""Generic lattice-sum driver for screened pair potentials (eqs. 3, 6, 18; CONVENTIONS.md).
+"""Lattice sums of a pair energy: the driver that lifts any jitted pair function (eqs. 3, 6, 18).
 
-A pair energy u(r) (units 3 eps psi^2 / a^2 per volume fraction, r in units of the radius a) is
-lifted to sums over every lattice point y = X n, n in Z^3 \\ {0}, with |y| < r_cut:
+A pair energy u(r) (units 3 eps psi^2 / a^2 per volume fraction, r the centre distance in units
+of the radius a, contact at r = 2) is lifted to sums over every lattice point y = X n,
+n in Z^3 \\ {0}, with |y| < r_cut:
 
     V        = phi sum u(r)                                      (eq. 3, no factor 1/2)
     n<xF>    = phi sum (-u'(r)/r) y y^T                          (eq. 6, 3x3, = -dV/dE)
     G0       = phi sum [(u'' - u'/r) (y1 y2)^2 / r^2 + (u'/r) y2^2]   (eq. 18, affine shear)
 
-with phi = (4 pi / 3) / |det X|. The pair function is chosen by an integer code dispatched inside
-the compiled driver, so every potential shares one driver and numba's on-disk cache.
+with phi = (4 pi / 3) / |det X|. So V needs u, n<xF> the radial force term -u'/r, and G0 also
+u''. A pair function is jitted and maps (r, p) to (u, u', u''), p its float64 parameter array;
+the driver takes it bound to p as a ``KernelSpec`` and is compiled (and cached) once per pair
+function.
 
-Cutoff. Let p be half the shortest lattice vector (found by enumerating the points no longer
-than the shortest basis vector l), so the balls B(y, p) about the lattice points are disjoint.
-The majorants F(r) = e^{-kappa (r - 2)} sum_k c_k r^k (k = -1..2, c_k >= 0) of each term are
-subharmonic for kappa r >= (k + 1 + sqrt(k + 1)), so kappa r >= 5 covers every k, and a
-subharmonic function at a point is at most its mean over a ball about that point. Summing over
-the disjoint balls B(y, rho), rho <= p, of the points with |y| >= r_c (kappa (r_c - rho) >= 5):
+Cutoff. The pair function declares a far-tail bound (``TailBound``): for r >= r_min the terms
+are below majorants F(r) = e^{-kappa (r - 2)} sum_k c_k r^k (k = -1..2, c_k >= 0, kappa the
+decay rate). Let p be half the shortest lattice vector (found by enumerating the points no
+longer than the shortest basis vector l), so the balls B(y, p) about the lattice points are
+disjoint. Each F is subharmonic for kappa r >= (k + 1 + sqrt(k + 1)), so kappa r >= 5 covers
+every k, and a subharmonic function at a point is at most its mean over a ball about that point.
+Summing over the disjoint balls B(y, rho), rho <= p, of the points with |y| >= r_c
+(kappa (r_c - rho) >= 5):
 
     sum_{|y| >= r_c} F(|y|) <= (3 / rho^3) int_{r_c - rho}^inf t^2 F(t) dt,
 
-with rho = min(p, 3 / kappa), where (3 / rho^3) e^{kappa rho} is least (session 7: for
-kappa = 16 rho = p overstated the tail by ~1e5).
+with rho = min(p, 3 / kappa), where (3 / rho^3) e^{kappa rho} is least (rho = p would overstate
+the tail by ~1e5 at kappa = 16).
 
-r_c is the smallest radius for which each tail is below ``tolerance`` times a lower bound of the
-sum it truncates: the same sum over the shell 0 < |y| <= 1.5 l (``SHELL``), phi sum u for V and
-phi sum (-u') |y| for trace n<xF> (every term of both is positive, and r_c > 1.5 l keeps the
-shell in the sum). The Frobenius norm of the stress tail is at most its trace tail and
-|n<xF>|_F >= trace / sqrt 3. G0 has no sign-definite lower bound, so its tail is held below
-``tolerance`` times the stress-trace term of the shortest basis vector and its negative,
-2 phi (-u'(l)) l; ``tail_bounds`` reports all three tails.
+r_c is the smallest radius (at least r_min) for which each tail is below ``tolerance`` times a
+lower bound of the sum it truncates: the same sum over the shell 0 < |y| <= 1.5 l (``SHELL``),
+phi sum u for V and phi sum (-u') |y| for trace n<xF> (every term of both is positive for a
+repulsion, and r_c > 1.5 l keeps the shell in the sum). A pair function may give
+log u and log(-u' r) itself (``log_pair``, without underflow where kappa (r - 2) is large, or of
+the positive part whose sums the tolerance refers to); else they are taken from u and u'. The
+Frobenius norm of the stress tail is at most its trace tail and |n<xF>|_F >= trace / sqrt 3. G0
+has no sign-definite lower bound, so its tail is held below ``tolerance`` times the stress-trace
+term of the shortest basis vector and its negative, 2 phi (-u'(l)) l; ``tail_bounds`` reports
+all three tails.
 
-``LatticeSumPotential`` is the Python face of the driver: a ``Potential`` that holds the validated
-``kappa``/``tolerance`` and the X-independent tail coefficients, and calls the compiled kernels.
+``PairPotential`` is the Python face: a ``Potential`` whose subclass gives a pair function, its
+parameters, its tail bound and a ``Params`` class; it declares ``energy_and_stress`` as its
+compiled kernel (``colloidkit.core.compiled``).
 """
 
 from __future__ import annotations
 
 import math
-from typing import ClassVar, NamedTuple
+from abc import abstractmethod
+from typing import Any, ClassVar, NamedTuple
 
 import numba
 import numpy as np
 from pydantic import Field
 
+from colloidkit.core.compiled import Kernel, KernelSpec, kernel
 from colloidkit.core.interfaces import Params, Potential
-
-#: Pair-function codes understood by the compiled driver.
-DEBYE_HUCKEL = 0
-DERJAGUIN = 1
 
 SPHERE_VOLUME = 4.0 * math.pi / 3.0
 _LOG_SQRT3 = 0.5 * math.log(3.0)
@@ -70,56 +77,13 @@ MAX_LATTICE_POINTS = 100_000_000
 DEFAULT_TOLERANCE = 1e-10
 
 
-@numba.njit(cache=True, inline="always")
-def debye_huckel_pair(kappa: float, r: float) -> tuple[float, float, float]:
-    """u, u', u'' of Debye-Hueckel (eq. 4): u = e^{-kappa (r-2)} / r."""
-    inv = 1.0 / r
-    u = math.exp(-kappa * (r - 2.0)) * inv
-    return u, -u * (kappa + inv), u * (kappa * kappa + 2.0 * kappa * inv + 2.0 * inv * inv)
-
-
-@numba.njit(cache=True, inline="always")
-def derjaguin_pair(kappa: float, r: float) -> tuple[float, float, float]:
-    """u, u', u'' of Derjaguin at constant potential: u = (1/2) ln(1 + e^{-kappa (r-2)})."""
-    e = math.exp(-kappa * (r - 2.0))
-    q = e / (1.0 + e)
-    return 0.5 * math.log1p(e), -0.5 * kappa * q, 0.5 * kappa * kappa * q * (1.0 - q)
-
-
-@numba.njit(cache=True, inline="always")
-def pair(code: int, kappa: float, r: float) -> tuple[float, float, float]:
-    """u(r), u'(r), u''(r) of the pair energy selected by ``code`` (contact at r = 2)."""
-    if code == DEBYE_HUCKEL:
-        return debye_huckel_pair(kappa, r)
-    return derjaguin_pair(kappa, r)
-
-
 @numba.njit(cache=True)
-def _log_terms(code: int, kappa: float, r: float) -> tuple[float, float]:
-    """log u(r) and log(-u'(r) r), computed without underflow for large kappa (r - 2)."""
-    x = kappa * (r - 2.0)
-    if code == DEBYE_HUCKEL:
-        return -x - math.log(r), -x + math.log(kappa + 1.0 / r)
-    ex = math.exp(-x)
-    log_u = math.log(0.5) - x if x > 40.0 else math.log(0.5 * math.log1p(ex))
-    return log_u, math.log(0.5 * kappa * r) - x - math.log1p(ex)
-
-
-def tail_coefficients(code: int, kappa: float) -> np.ndarray:
-    """Majorant coefficients c[q, k + 1] of the energy, stress-trace and modulus terms.
-
-    Row q holds c_k (k = -1, 0, 1, 2) with |term_q(r)| <= e^{-kappa (r-2)} sum_k c_k r^k:
-    q = 0 u, q = 1 -u' r (trace of the stress term), q = 2 r^2 ((u'' - u'/r)/4 - u'/r) (bounds
-    the modulus term for every direction of y). X-independent: compute once per potential.
-    """
-    k = float(kappa)
-    if code == DEBYE_HUCKEL:
-        rows = [[1.0, 0.0, 0.0, 0.0], [1.0, k, 0.0, 0.0], [1.75, 1.75 * k, 0.25 * k * k, 0.0]]
-    elif code == DERJAGUIN:
-        rows = [[0.0, 0.5, 0.0, 0.0], [0.0, 0.0, 0.5 * k, 0.0], [0.0, 0.0, 0.625 * k, k * k / 8]]
-    else:
-        raise ValueError(f"unknown pair-function code {code}")
-    return np.array(rows)
+def _log_terms(pair, log_pair, r: float) -> tuple[float, float]:
+    """log u(r) and log(-u'(r) r): from ``log_pair`` if given, else from the pair function."""
+    if log_pair is None:
+        u, du, _ = pair(r)
+        return math.log(u), math.log(-du * r)
+    return log_pair(r)
 
 
 @numba.njit(cache=True)
@@ -185,8 +149,7 @@ def _shell_vectors(x: np.ndarray, row_norms: np.ndarray, radius: float) -> np.nd
 
 
 @numba.njit(cache=True)
-def _log_shell_sums(code: int, kappa: float, shell: np.ndarray, radius: float
-                    ) -> tuple[float, float]:
+def _log_shell_sums(pair, log_pair, shell: np.ndarray, radius: float) -> tuple[float, float]:
     """log sum u(r) and log sum (-u'(r)) r over the lattice points 0 < |y| <= radius, from the
     half-space candidates ``shell`` (both halves; log-sum-exp, so that large kappa (r - 2) does
     not underflow)."""
@@ -195,7 +158,7 @@ def _log_shell_sums(code: int, kappa: float, shell: np.ndarray, radius: float
         y = shell[k]
         r = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2])
         if r <= radius:
-            logs[k, 0], logs[k, 1] = _log_terms(code, kappa, r)
+            logs[k, 0], logs[k, 1] = _log_terms(pair, log_pair, r)
     return _log_sum_exp(logs[:, 0]) + math.log(2.0), _log_sum_exp(logs[:, 1]) + math.log(2.0)
 
 
@@ -256,21 +219,20 @@ def _deficit(log_tails: np.ndarray, log_targets: np.ndarray, with_modulus: bool)
 
 
 @numba.njit(cache=True)
-def cutoff_radius(
-    code: int, kappa: float, log_tol: float, coef: np.ndarray, x: np.ndarray,
-    with_modulus: bool = True,
-) -> float:
-    """Smallest r_cut meeting the relative tolerance exp(log_tol) (module docstring) for V and
-    n<xF>, and for G0 ``with_modulus`` (G0's tail decays slowest: it sets the radius)."""
+def cutoff_radius(x: np.ndarray, with_modulus: bool, pair, log_pair, kappa: float,
+                  log_tol: float, coef: np.ndarray, r_min: float) -> float:
+    """Smallest r_cut >= r_min meeting the relative tolerance exp(log_tol) (module docstring)
+    for V and n<xF>, and for G0 ``with_modulus`` (G0's tail decays slowest: it sets the radius);
+    ``coef`` (3x4) and ``kappa`` are the tail bound's majorants and decay rate."""
     _, det, p, ell, shell = _geometry(x)
-    log_u, log_f = _log_shell_sums(code, kappa, shell, SHELL * ell)
+    log_u, log_f = _log_shell_sums(pair, log_pair, shell, SHELL * ell)
     log_phi = math.log(SPHERE_VOLUME / det)
     # G0: the stress term of the shortest basis vector and its negative sets the scale
-    log_g = math.log(2.0) + _log_terms(code, kappa, ell)[1]
+    log_g = math.log(2.0) + _log_terms(pair, log_pair, ell)[1]
     targets = np.array([log_tol + log_phi + log_u, log_tol + log_phi + log_f,
                         log_tol + log_phi + log_g])
     rho = _ball_radius(kappa, p)
-    r = max(rho + SUBHARMONIC / kappa, SHELL * ell * (1.0 + 1e-9))
+    r = max(rho + SUBHARMONIC / kappa, SHELL * ell * (1.0 + 1e-9), r_min)
     # d(log tail)/dr lies in (-kappa, 0): the step deficit/kappa never overshoots the root
     for _ in range(200):
         d = _deficit(_log_tails(coef, kappa, det, rho, r), targets, with_modulus)
@@ -291,25 +253,14 @@ def tail_bounds(coef: np.ndarray, kappa: float, x: np.ndarray, r_cut: float) -> 
 
 
 @numba.njit(cache=True)
-def lattice_sum(
-    code: int, kappa: float, x: np.ndarray, r_cut: float, with_modulus: bool = True
-) -> tuple[float, np.ndarray, float]:
-    """V, n<xF> (3x3) and G0 over lattice points 0 < |X n| < r_cut, in one pass (G0 = 0
-    unless ``with_modulus``).
+def lattice_sum(pair, x: np.ndarray, r_cut: float, with_modulus: bool = True
+                ) -> tuple[float, np.ndarray, float]:
+    """V, n<xF> (3x3) and G0 of the pair function ``pair`` (a spec: pair(r) = (u, u', u''))
+    over lattice points 0 < |X n| < r_cut, in one pass (G0 = 0 unless ``with_modulus``).
 
     Integer bounds |n_i| <= r_cut |row i of X^-1| hold for any basis; along n3 only the points
     inside the sphere are visited. Points n and -n contribute equally, so half are summed.
-    The pair function is chosen here, outside the loop, so that each loop inlines its own
-    (1.3x faster than choosing per term).
     """
-    if code == DEBYE_HUCKEL:
-        return _lattice_sum(debye_huckel_pair, kappa, x, r_cut, with_modulus)
-    return _lattice_sum(derjaguin_pair, kappa, x, r_cut, with_modulus)
-
-
-@numba.njit(cache=True, inline="always")
-def _lattice_sum(pair_function, kappa: float, x: np.ndarray, r_cut: float, with_modulus: bool
-                 ) -> tuple[float, np.ndarray, float]:
     row_norms, det = _inverse_rows(x)
     rc2 = r_cut * r_cut
     columns = (r_cut * row_norms[0] + 1.0) * (2.0 * r_cut * row_norms[1] + 1.0)
@@ -343,7 +294,7 @@ def _lattice_sum(pair_function, kappa: float, x: np.ndarray, r_cut: float, with_
                 if r2 >= rc2:
                     continue
                 r = math.sqrt(r2)
-                u, du, d2u = pair_function(kappa, r)
+                u, du, d2u = pair(r)
                 f = -du * (1.0 / r)
                 v += u
                 s11 += f * y0 * y0
@@ -365,25 +316,46 @@ def _lattice_sum(pair_function, kappa: float, x: np.ndarray, r_cut: float, with_
 
 
 @numba.njit(cache=True)
-def converged_sum(
-    code: int, kappa: float, log_tol: float, coef: np.ndarray, x: np.ndarray,
-    with_modulus: bool = True,
-) -> tuple[float, np.ndarray, float, float]:
+def converged_sum(x: np.ndarray, with_modulus: bool, pair, log_pair, kappa: float,
+                  log_tol: float, coef: np.ndarray, r_min: float
+                  ) -> tuple[float, np.ndarray, float, float]:
     """``lattice_sum`` at ``cutoff_radius``: (V, n<xF>, G0, r_cut) in one compiled call; G0 is
     summed (and meets the tolerance) only ``with_modulus``."""
-    r_cut = cutoff_radius(code, kappa, log_tol, coef, x, with_modulus)
-    v, s, g0 = lattice_sum(code, kappa, x, r_cut, with_modulus)
+    r_cut = cutoff_radius(x, with_modulus, pair, log_pair, kappa, log_tol, coef, r_min)
+    v, s, g0 = lattice_sum(pair, x, r_cut, with_modulus)
     return v, s, g0, r_cut
 
 
-class ScreenedParams(Params):
-    """Parameters shared by the screened pair potentials (dimensionless, length unit a)."""
+@kernel
+def compiled_energy_and_stress(x: np.ndarray, args: tuple) -> tuple[float, np.ndarray]:
+    """(V, n<xF>) at the time loop's cutoff: the compiled kernel of a ``PairPotential``, with
+    ``args`` its ``sum_arguments()``."""
+    v, s, _, _ = converged_sum(x, False, *args)
+    return v, s
 
-    kappa: float = Field(gt=0.0, allow_inf_nan=False,
-                         description="inverse Debye screening length, units 1/a (eq. 5)")
+
+class PairParams(Params):
+    """Base of a pair potential's parameters: the lattice sums' truncation error."""
+
     tolerance: float = Field(default=DEFAULT_TOLERANCE, gt=0.0, lt=1e-2, allow_inf_nan=False,
                              description="bound on the relative truncation error of the "
                                          "lattice sums")
+
+
+class TailBound(NamedTuple):
+    """Majorants of a pair energy's far tail: for r >= r_min (units a)
+
+        |u|, |u' r|, |r^2 ((u'' - u'/r)/4 - u'/r)|  <=  e^{-decay (r - 2)} sum_k c_k r^k
+
+    (k = -1, 0, 1, 2) with ``energy``, ``stress`` and ``modulus`` the coefficients c_k >= 0 of
+    the three (the last bounds the G0 term for every direction of y). ``decay`` (1/a) > 0.
+    """
+
+    decay: float
+    energy: tuple[float, float, float, float]
+    stress: tuple[float, float, float, float]
+    modulus: tuple[float, float, float, float]
+    r_min: float = 0.0
 
 
 class TruncationError(NamedTuple):
@@ -401,39 +373,71 @@ class TruncationError(NamedTuple):
     modulus_rel: float
 
 
-class LatticeSumPotential(Potential):
-    """A pair energy selected by ``code`` lifted to the lattice sums of eqs. 3, 6 and 18.
+class PairPotential(Potential):
+    """A pair energy lifted to the lattice sums of eqs. 3, 6 and 18 (module docstring).
 
-    Subclasses set ``code`` and ``Params``; everything X-independent is prepared here. Any basis
-    of the lattice gives the same sums; an LLL-reduced one (``lattice.lll_reduce``) is fastest.
+    A subclass sets ``name``, ``Params`` (a ``PairParams``), ``pair`` (a jitted function
+    (r, p) -> (u, u', u'') with p the float64 array ``pair_parameters()``), optionally
+    ``log_pair`` ((r, p) -> (log u, log(-u' r))), and ``tail_bound()``. Any basis of the
+    lattice gives the same sums; an LLL-reduced one (``lattice.lll_reduce``) is fastest.
     """
 
-    code: ClassVar[int]
-    Params: ClassVar[type[ScreenedParams]] = ScreenedParams
+    pair: ClassVar[Kernel]
+    log_pair: ClassVar[Kernel | None] = None
+    Params: ClassVar[type[PairParams]] = PairParams
+    #: the methods the compiled kernel (``compiled_kernel``) computes
+    compiled_methods: ClassVar[tuple[str, ...]] = ("energy_and_stress", "lattice_sums")
+    #: study values and tight reference of ``tolerance`` (``colloidkit.workflows.convergence``)
+    convergence_knobs: ClassVar[dict[str, dict[str, Any]]] = {
+        "tolerance": {"values": (1e-4, 1e-6, 1e-9, 1e-12), "reference": 1e-14},
+    }
 
-    def __init__(self, params: ScreenedParams) -> None:
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        for attr in ("pair", "log_pair"):
+            value = vars(cls).get(attr)
+            if value is not None:
+                setattr(cls, attr, kernel(value))
+
+    def __init__(self, params: PairParams) -> None:
         super().__init__(params)
-        self._kappa = float(params.kappa)
+        p = np.ascontiguousarray(self.pair_parameters(), dtype=np.float64)
+        tail = self.tail_bound()
+        self._kappa = float(tail.decay)
         self._log_tol = math.log(params.tolerance)
-        self._coef = tail_coefficients(self.code, self._kappa)
+        self._coef = np.array([tail.energy, tail.stress, tail.modulus], dtype=np.float64)
+        self._r_min = float(tail.r_min)
+        self._pair = KernelSpec(self.pair, p)
+        self._log_pair = None if self.log_pair is None else KernelSpec(self.log_pair, p)
 
-    def kernel_arguments(self) -> tuple[int, float, float, np.ndarray]:
-        """(code, kappa, log tolerance, tail coefficients): the X-independent arguments of
-        ``converged_sum`` (for compiled callers such as ``hydrodynamics.fused``)."""
-        return self.code, self._kappa, self._log_tol, self._coef
+    @abstractmethod
+    def pair_parameters(self) -> Any:
+        """The parameter array p of ``pair`` (floats, in the order ``pair`` reads them)."""
+
+    @abstractmethod
+    def tail_bound(self) -> TailBound:
+        """Majorants of the pair energy's far tail (``TailBound``)."""
+
+    def sum_arguments(self) -> tuple:
+        """(pair, log_pair, decay, log tolerance, tail coefficients, r_min): the X-independent
+        arguments of ``converged_sum`` after (X, with_modulus)."""
+        return self._pair, self._log_pair, self._kappa, self._log_tol, self._coef, self._r_min
+
+    def compiled_kernel(self) -> KernelSpec:
+        """``energy_and_stress`` in compiled code (``colloidkit.core.compiled``)."""
+        return KernelSpec(compiled_energy_and_stress, self.sum_arguments())
 
     def cutoff(self, lattice: np.ndarray, with_modulus: bool = True) -> float:
         """Lattice-sum radius r_cut (units a) meeting ``tolerance`` for this basis, for V and
         n<xF> and, ``with_modulus``, G0 (which needs the longest radius)."""
         x = np.ascontiguousarray(lattice, dtype=np.float64)
-        return cutoff_radius(self.code, self._kappa, self._log_tol, self._coef, x, with_modulus)
+        return cutoff_radius(x, with_modulus, *self.sum_arguments())
 
     def lattice_sums(self, lattice: np.ndarray, with_modulus: bool = True
                      ) -> tuple[float, np.ndarray, float]:
         """(V, n<xF>, G0) from one pass over the lattice (G0 converged ``with_modulus``)."""
         x = np.ascontiguousarray(lattice, dtype=np.float64)
-        return converged_sum(self.code, self._kappa, self._log_tol, self._coef, x,
-                             with_modulus)[:3]
+        return converged_sum(x, with_modulus, *self.sum_arguments())[:3]
 
     def energy(self, lattice: np.ndarray) -> float:
         """V(X), eq. 3: energy per unit volume, every lattice point but the origin, no 1/2."""
@@ -458,8 +462,7 @@ class LatticeSumPotential(Potential):
         """Cutoff and the bounds on what it drops from V, n<xF> and G0 (absolute, relative), at
         the time loop's radius, or at G0's ``with_modulus``."""
         x = np.ascontiguousarray(lattice, dtype=np.float64)
-        v, s, g0, r_cut = converged_sum(self.code, self._kappa, self._log_tol, self._coef, x,
-                                        with_modulus)
+        v, s, g0, r_cut = converged_sum(x, with_modulus, *self.sum_arguments())
         tails = tail_bounds(self._coef, self._kappa, x, r_cut)
         values = (abs(v), float(np.linalg.norm(s)), abs(g0))
         rel = [t / val if val > 0.0 else math.inf for t, val in zip(tails, values, strict=True)]

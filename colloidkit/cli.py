@@ -19,14 +19,7 @@ import click
 from colloidkit import __version__
 from colloidkit.config import ConfigError, json_schema, load_config
 from colloidkit.core.registry import PluginError, registry
-from colloidkit.io.files import (
-    InconsistentRun,
-    OutputError,
-    jsonable,
-    prepare_output_dir,
-    write_failed_run,
-    write_run,
-)
+from colloidkit.io.files import InconsistentRun, OutputError, jsonable, prepare_output_dir
 
 EXIT_BAD_INPUT = 2
 EXIT_RUN_FAILED = 3
@@ -77,7 +70,7 @@ def run(config_path: str, overrides: tuple[str, ...], out_dir: str | None, force
     """Run one configuration to steady state; write summary.json, timeseries.h5, config."""
     from tqdm import tqdm
 
-    from colloidkit.engine.runner import RunFailed, run
+    from colloidkit.workflows.run_store import FailedRun, run_to_dir
 
     config = _load(config_path, overrides, check_models=True)
     out = Path(out_dir or config.output.dir or Path("runs") / f"{Path(config_path).stem}-"
@@ -86,31 +79,14 @@ def run(config_path: str, overrides: tuple[str, ...], out_dir: str | None, force
         prepare_output_dir(out, force)
     except OutputError as exc:
         _fail(str(exc))
-    bar = tqdm(total=config.run.max_cycles, unit="cycle", disable=quiet or None,
-               desc=Path(config_path).stem, leave=False)
-
-    def progress(done: int, total: int) -> None:
-        bar.update(done - bar.n)
-
     try:
-        result = run(config, progress=progress)
-    except RunFailed as exc:
-        bar.close()
-        try:
-            partial = write_failed_run(out, exc.series, config.resolved(), config.hash())
-        except OutputError as err:
-            _fail(f"{exc}; {err}", EXIT_RUN_FAILED)
-        _fail(f"{exc}; time series so far saved to {partial}", EXIT_RUN_FAILED)
-    except ConfigError as exc:
-        bar.close()
-        _fail(str(exc))
-    bar.close()
-    series = result.series if config.output.timeseries else None
-    try:
-        write_run(out, result.summary, series, config.resolved(), config.hash())
-    except OutputError as exc:
+        with tqdm(total=config.run.max_cycles, unit="cycle", disable=quiet or None,
+                  desc=Path(config_path).stem, leave=False) as bar:
+            s = run_to_dir(config, out, progress=lambda done, _total: bar.update(done - bar.n))
+    except (FailedRun, OutputError) as exc:  # the bar is closed before the message
         _fail(str(exc), EXIT_RUN_FAILED)
-    s = result.summary
+    except ConfigError as exc:
+        _fail(str(exc))
     click.echo(json.dumps({k: s[k] for k in ("shear_rate", "shear_stress", "viscosity", "steady",
                                              "flowing", "cycles", "wall_time_s")}))
     click.echo(f"wrote {out}")

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from colloidkit_studies import polycrystal as pc
-from colloidkit_studies.beyond import QUICK, beyond
+from colloidkit_studies.beyond import QUICK, beyond, scene
+from colloidkit_studies.beyond.scene import FCC2, cached_run
 
 FIGURES = ("orientation_map", "flow_curves", "critical_stresses", "polycrystal", "hysteresis")
 
@@ -47,6 +48,19 @@ def test_quick_beyond_writes_report_json_and_figures(quick):
     assert data["colloidkit_version"] and data["cpu_time_s"] > 0
     assert len(data["map_runs"]) == len(QUICK.angles) * len(QUICK.rates)
     assert all(len(r["config_hash"]) == 16 for r in data["map_runs"])
+
+
+def test_a_study_run_stores_the_numbers_of_the_sweep_run_of_its_scene(quick, tmp_path):
+    out, _, data = quick
+    rate = QUICK.rates[-1]
+    mapped = next(r for r in data["map_runs"] if r["theta"] == FCC2 and r["rate"] == rate)
+    summary = cached_run(tmp_path, scene(QUICK, FCC2, shear_rate=rate))
+    assert summary["config_hash"] == mapped["config_hash"]
+    assert (summary["shear_stress"], summary["viscosity"]) == (mapped["stress"],
+                                                               mapped["viscosity"])
+    assert len(summary["final_lattice"]) == 3
+    again = cached_run(tmp_path, scene(QUICK, FCC2, shear_rate=rate))
+    assert again["wall_time_s"] == summary["wall_time_s"]  # read back, not run again
 
 
 def test_quick_numbers_are_finite_and_the_bounds_consistent(quick):

@@ -314,6 +314,12 @@ def write_failed_run(out: Path, series: dict[str, np.ndarray], resolved: dict,
     return out / "timeseries.partial.h5"
 
 
+def read_summary(run_dir: Path) -> dict | None:
+    """The summary.json of ``run_dir``; None when it has none (no finished run there)."""
+    path = run_dir / "summary.json"
+    return json.loads(path.read_text()) if path.exists() else None
+
+
 def _yaml_hash(path: Path) -> str | None:
     """The config hash in config.resolved.yaml's header line, if any."""
     with open(path, encoding="utf-8", errors="replace") as fh:

@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 
 from colloidkit.config import parse_config
-from colloidkit.io.files import write_run, write_text
+from colloidkit.io.files import write_text
 
 STOKESIAN = {"kind": "stokesian", "lubrication_cutoff": 4.0, "ewald_tol": 1e-8}
 #: About three rates a decade from 3e-4 to 1, denser (ratio 1.25) over 1e-3 - 5e-3, where this
@@ -112,19 +112,11 @@ def sigma(summary: dict, key: str) -> float:
 
 
 def cached_run(cache: Path, scene_data: dict, lattice0: list | None = None) -> dict:
-    """Run a scene (from ``lattice0`` if given) once; later calls read its summary back."""
-    from colloidkit.engine.runner import RunFailed, run
+    """Run a scene (from ``lattice0`` if given) once, stored in ``cache``; later calls read its
+    summary back (``colloidkit.workflows.run_store.run_point``)."""
+    from colloidkit.workflows.run_store import run_point
 
     config = parse_config(scene_data)
     tag = config.hash() + ("" if lattice0 is None else json.dumps(lattice0))
     rdir = cache / hashlib.sha256(tag.encode()).hexdigest()[:16]
-    if (rdir / "summary.json").exists():
-        return json.loads((rdir / "summary.json").read_text())
-    try:
-        res = run(config, lattice0=None if lattice0 is None else np.array(lattice0))
-        summary = res.summary
-        summary["final_lattice"] = res.final_lattice.tolist()
-    except RunFailed as exc:
-        summary = {"failed": str(exc), "config_hash": config.hash()}
-    write_run(rdir, summary, None, config.resolved(), config.hash())
-    return summary
+    return run_point(config, rdir, None if lattice0 is None else np.array(lattice0))

@@ -1,2 +1,3 @@
-"""What users run above the engine: sweeps, convergence studies, static properties, yield stress.
+"""What users run above the engine: the run store (run -> summary -> files), sweeps,
+convergence studies, static properties, yield stress.
 """

@@ -5,23 +5,27 @@ unit 3 eps psi^2 / a^2 times the sphere volume 4 pi a^3 / 3):
 
     u(r) = e^{-kappa (r - 2)} / r - (A/6) [2/(r^2 - 4) + 2/r^2 + ln((r^2 - 4)/r^2)]
 
-lifted to V = phi sum u, n<xF> = phi sum (-u'/r) y y^T and G0 = d^2 V / d gamma^2 exactly as the
-built-in ``debye_huckel`` (colloidkit eqs. 3, 6, 18; no factor 1/2). ``hamaker = 0`` is
-Debye-Hueckel. The kernels and their accuracy are described in :mod:`colloidkit_dlvo.kernels`.
+lifted to V = phi sum u, n<xF> = phi sum (-u'/r) y y^T and G0 = d^2 V / d gamma^2 by colloidkit's
+lattice-sum driver, exactly as the built-in ``debye_huckel`` (colloidkit eqs. 3, 6, 18; no
+factor 1/2). ``hamaker = 0`` is Debye-Hueckel. The pair function and the van der Waals switch
+are described in :mod:`colloidkit_dlvo.kernels`.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from colloidkit.core.interfaces import Params, Potential
+from colloidkit.geometry.lattice_sums import (
+    SPHERE_VOLUME,
+    PairParams,
+    PairPotential,
+    TailBound,
+)
 from pydantic import Field
 
-from colloidkit_dlvo.kernels import SPHERE_VOLUME, continuum_constant, lattice_sum, screened_cutoff
+from colloidkit_dlvo.kernels import continuum_constant, dlvo_pair, screened_log_pair
 
 
-class DLVOParams(Params):
+class DLVOParams(PairParams):
     """Parameters of the DLVO pair energy (dimensionless, colloidkit units)."""
 
     #: inverse Debye screening length, units 1/a
@@ -37,43 +41,36 @@ class DLVOParams(Params):
                             description="van der Waals switch radius (a)")
 
 
-class DLVO(Potential):
+class DLVO(PairPotential):
     """Screened Coulomb + Hamaker van der Waals lattice energy, stress n<xF> and modulus G0."""
 
     name = "dlvo"
     Params = DLVOParams
+    pair = dlvo_pair
+    log_pair = screened_log_pair  # the tolerance refers to the screened sums
 
     def __init__(self, params: DLVOParams) -> None:
         super().__init__(params)
-        self._kappa = float(params.kappa)
-        self._hamaker = float(params.hamaker)
-        self._log_tol = math.log(params.tolerance)
-        self._r_sw = float(params.r_switch)
         # X-independent: 4 pi int r^2 u_vdW (1 - S) dr, the continuum beyond the switch
-        self._continuum = -self._hamaker / 6.0 * continuum_constant(self._r_sw)
+        self._continuum = -params.hamaker / 6.0 * continuum_constant(params.r_switch)
 
-    def lattice_sums(self, lattice: np.ndarray) -> tuple[float, np.ndarray, float]:
-        """(V, n<xF>, G0) in units 3 eps psi^2 / a^2, from one pass over the lattice."""
-        x = np.ascontiguousarray(lattice, dtype=np.float64)
-        r_dh = screened_cutoff(self._kappa, self._log_tol, x)
-        v, s, g0 = lattice_sum(self._kappa, self._hamaker, r_dh, self._r_sw, x)
-        det = abs(float(np.linalg.det(x)))
+    def pair_parameters(self) -> tuple[float, float, float]:
+        p = self.params
+        return p.kappa, p.hamaker, p.r_switch
+
+    def tail_bound(self) -> TailBound:
+        """Beyond 2 r_switch only the screened term is left: Debye-Hueckel's majorants."""
+        p = self.params
+        k = p.kappa
+        return TailBound(k, (1.0, 0.0, 0.0, 0.0), (1.0, k, 0.0, 0.0),
+                         (1.75, 1.75 * k, 0.25 * k * k, 0.0),
+                         r_min=2.0 * p.r_switch if p.hamaker > 0.0 else 0.0)
+
+    def lattice_sums(self, lattice: np.ndarray, with_modulus: bool = True
+                     ) -> tuple[float, np.ndarray, float]:
+        """(V, n<xF>, G0) in units 3 eps psi^2 / a^2: the pair sums plus the isotropic
+        continuum of the switched-off van der Waals tail."""
+        v, s, g0 = super().lattice_sums(lattice, with_modulus)
+        det = abs(float(np.linalg.det(lattice)))
         v_c = SPHERE_VOLUME / det**2 * self._continuum  # phi n C, isotropic
         return v + v_c, s + v_c * np.eye(3), g0
-
-    def energy(self, lattice: np.ndarray) -> float:
-        """V(X): energy per unit volume over every lattice point but the origin, no 1/2."""
-        return self.lattice_sums(lattice)[0]
-
-    def stress(self, lattice: np.ndarray) -> np.ndarray:
-        """n<xF>(X): symmetric 3x3, not traceless; tau_el = -n<xF>_12."""
-        return self.lattice_sums(lattice)[1]
-
-    def energy_and_stress(self, lattice: np.ndarray) -> tuple[float, np.ndarray]:
-        """(V, n<xF>) from one lattice sum."""
-        v, s, _ = self.lattice_sums(lattice)
-        return v, s
-
-    def modulus(self, lattice: np.ndarray) -> float:
-        """G0 = d^2 V / d gamma^2 at gamma = 0 under X -> (I + gamma e1 e2^T) X."""
-        return self.lattice_sums(lattice)[2]

@@ -1,5 +1,6 @@
 """Tests of the example DLVO plugin: pair physics, lattice-sum derivatives, reduction to
-Debye-Hueckel, selection through the real entry point, and a short run with energy balance."""
+Debye-Hueckel (bit for bit: the same driver and the same arithmetic), selection through the real
+entry point, and a short run with energy balance."""
 
 from __future__ import annotations
 
@@ -11,12 +12,13 @@ import sys
 import numpy as np
 import pytest
 import yaml
-from colloidkit.config import ConfigError, parse_config
 from colloidkit import conformance as testing
+from colloidkit.config import ConfigError, parse_config
+from colloidkit.core.compiled import kernel_spec
 from colloidkit.core.registry import registry
 from colloidkit.geometry.lattice import build
 
-from colloidkit_dlvo.kernels import hamaker_bracket, screened, switch
+from colloidkit_dlvo.kernels import dlvo_pair, hamaker_bracket, switch
 from colloidkit_dlvo.potential import DLVO
 
 #: Tight screened cutoff for finite differences (a crossing point jumps V by ~tolerance x V).
@@ -44,7 +46,10 @@ def closed_form_bracket(r: float) -> float:
 @pytest.mark.parametrize("r", [2.05, 2.5, 3.0, 3.999, 4.001, 6.0, 15.0])
 def test_pair_force_is_minus_the_derivative_of_the_pair_energy(r):
     h = 1e-4 * r
-    for fn in (hamaker_bracket, lambda t: screened(2.0, t), lambda t: switch(t, 5.0)):
+    screened = np.array([2.0, 0.0, 16.0])  # kappa, hamaker, r_switch
+    full = np.array([2.0, 0.3, 5.0])  # the switch acts between 5 and 10
+    for fn in (hamaker_bracket, lambda t: switch(t, 5.0), lambda t: dlvo_pair(t, screened),
+               lambda t: dlvo_pair(t, full)):
         u, du, d2u = fn(r)
         fd1 = testing.derivative(lambda t, fn=fn: fn(r + t)[0], h)
         fd2 = testing.derivative(lambda t, fn=fn: fn(r + t)[0], h, order=2)
@@ -81,10 +86,20 @@ def test_hamaker_zero_is_exactly_the_builtin_debye_huckel(name, kappa):
     builtin = registry().get("potential", "debye_huckel").from_dict({"kappa": kappa,
                                                                      "tolerance": 1e-14})
     x = LATTICES[name]
-    v, s, g0 = ours.lattice_sums(x)
-    assert v == pytest.approx(builtin.energy(x), rel=1e-13)
-    np.testing.assert_allclose(s, builtin.stress(x), rtol=0.0, atol=1e-13 * np.abs(s).max())
-    assert g0 == pytest.approx(builtin.modulus(x), rel=1e-12)
+    for with_modulus in (False, True):
+        v, s, g0 = ours.lattice_sums(x, with_modulus)
+        v_dh, s_dh, g0_dh = builtin.lattice_sums(x, with_modulus)
+        assert v == v_dh and g0 == g0_dh
+        np.testing.assert_array_equal(s, s_dh)
+    assert ours.cutoff(x) == builtin.cutoff(x)
+
+
+def test_the_continuum_term_keeps_the_compiled_lattice_sum_out_of_fused_rates():
+    """DLVO adds to the lattice sums (``lattice_sums`` overridden), so the driver's compiled
+    kernel, which has only the pair sums, is not offered; Debye-Hueckel's is."""
+    builtin = registry().get("potential", "debye_huckel").from_dict({"kappa": 2.0})
+    assert kernel_spec(dlvo()) is None
+    assert kernel_spec(builtin) is not None
 
 
 def test_attraction_lowers_energy_stress_and_modulus():

@@ -18,8 +18,9 @@ from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
-from colloidkit.engine import runner  # noqa: E402
 from colloidkit.config import load_config  # noqa: E402
+from colloidkit.engine.runner import build_scene  # noqa: E402
+from colloidkit.engine.simulation import Simulation  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "fcc2_full.yaml"
 
@@ -27,18 +28,10 @@ CONFIG = Path(__file__).resolve().parents[1] / "configs" / "fcc2_full.yaml"
 def run(rate: float, cycles: int, compiled: bool) -> dict:
     config = load_config(CONFIG, [f"flow.shear_rate={rate}", f"run.max_cycles={cycles}",
                                   "run.steady_tol=1e-14"])
-    build = runner.build_scene
-
-    def components_only(cfg, reg=None):
-        scene, integrator = build(cfg, reg)
+    scene, integrator = build_scene(config)
+    if not compiled:
         scene.compiled = None
-        return scene, integrator
-
-    runner.build_scene = build if compiled else components_only
-    try:
-        return runner.integrate(config).summary
-    finally:
-        runner.build_scene = build
+    return Simulation(config, scene=scene, integrator=integrator).run().summary
 
 
 def main() -> None:

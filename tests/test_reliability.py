@@ -56,11 +56,10 @@ def announce_and_wait():
         signal.pause()
 
 if stage == "cycle":
-    import colloidkit.engine.runner as runner
-    real = runner.steady_state
+    import colloidkit.engine.monitors.stability as stability
     def steady_state(*args, **kwargs):
         announce_and_wait()
-    runner.steady_state = steady_state
+    stability.steady_state = steady_state
 else:
     real_replace = os.replace
     def replace(src, dst):
@@ -116,9 +115,10 @@ def test_run_killed_mid_way_leaves_no_half_written_files_and_reruns(tmp_path, st
 def test_nan_during_integration_is_a_clear_error_with_partial_series(base_config,
                                                                      builtin_registry):
     from colloidkit.engine.runner import build_scene
+    from colloidkit.engine.simulation import Simulation
 
     config = parse_config(base_config, builtin_registry)
-    scene, _ = build_scene(config, builtin_registry)
+    scene, integrator = build_scene(config, builtin_registry)
     calls = {"n": 0}
     original = scene.potential.energy_and_stress
 
@@ -128,15 +128,8 @@ def test_nan_during_integration_is_a_clear_error_with_partial_series(base_config
         return (v, s * np.nan) if calls["n"] > 200 else (v, s)
 
     scene.potential.energy_and_stress = failing
-    import colloidkit.engine.runner as runner
-
-    real = runner.build_scene
-    runner.build_scene = lambda *a, **k: (scene, real(*a, **k)[1])
-    try:
-        with pytest.raises(RunFailed) as err:
-            integrate(config, reg=builtin_registry)
-    finally:
-        runner.build_scene = real
+    with pytest.raises(RunFailed) as err:
+        Simulation(config, builtin_registry, scene=scene, integrator=integrator).run()
     assert "t = " in str(err.value)
     assert len(err.value.series["t"]) >= 2  # what was computed is kept
 

@@ -50,3 +50,9 @@ def colloidkit_compiled_rate(potential, hydrodynamics, relaxation_basis, stress_
 @hookspec
 def colloidkit_register_commands(cli) -> None:
     """Add click commands to the ``colloidkit`` command group ``cli`` (``cli.add_command``)."""
+
+
+@hookspec
+def colloidkit_register_monitors() -> list[type]:
+    """Return Monitor subclasses (``colloidkit.core.interfaces.Monitor``); every registered
+    monitor is built as ``Cls()`` for every run and asked after the built-in ones."""

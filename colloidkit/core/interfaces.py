@@ -1,4 +1,4 @@
-"""Abstract component interfaces: Potential, Hydrodynamics, Constraint, Integrator.
+"""Abstract component interfaces: Potential, Hydrodynamics, Constraint, Integrator, Monitor.
 
 A component class has a registry key ``name``, a frozen pydantic ``Params`` model
 (``extra="forbid"``) validated from its config section, and is built as ``Cls(params)``.
@@ -12,7 +12,8 @@ Lab frame: e1 flow, e2 gradient, e3 vorticity. Stresses in units 3 eps psi^2 / a
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Any, ClassVar
+from dataclasses import dataclass
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict
@@ -140,3 +141,69 @@ class Integrator(Component):
         Override to carry more than the step size (e.g. which method a switching stepper uses).
         """
         return self.stepper(fun, previous.t, y, t_bound, first_step=previous.h_last, jac=jac)
+
+
+@dataclass(frozen=True)
+class Stop:
+    """A monitor's answer: end the run. ``reason`` becomes ``stop_reason`` in summary.json;
+    ``flowing`` is False when the lattice has come to rest (controlled stress)."""
+
+    reason: str
+    flowing: bool = True
+
+
+@dataclass(frozen=True)
+class Restart:
+    """A monitor's answer: continue at the same time from the state ``y``.
+
+    ``y`` is the ODE state [X.ravel() (row-major), Q (quadratures)]; ``rate`` its dy/dt when known
+    without evaluating it (else it is evaluated). ``resume`` says how integration goes on:
+    ``"new"`` starts a fresh stepper (after a kick, the last step size belongs to another state),
+    ``"restart"`` carries the step size over (``Integrator.restart``), ``"jump"`` first lets the
+    stepper continue through ``Stepper.jump``. With ``final`` the monitors after this one skip
+    the step.
+    """
+
+    y: np.ndarray
+    rate: np.ndarray | None = None
+    resume: Literal["new", "restart", "jump"] = "new"
+    final: bool = True
+
+
+class Monitor:
+    """Watches a running simulation (``colloidkit.engine.simulation``) after each accepted step.
+
+    ``run`` is the simulation's ``RunState``: ``config``, time ``t`` (units eta_s a^2/3 eps psi^2),
+    state ``y`` (strain ``y[9]``), its rate ``f``, the scene's ``Instant`` ``inst`` at y,
+    ``boundaries`` (one per completed averaging cycle), ``steps``. After each step every monitor
+    first ``observe``s it, then, when the step completed a cycle, answers ``at_cycle``, then
+    ``at_step``; an answer is None (continue), ``Restart`` or ``Stop``. A monitor registered
+    through ``colloidkit_register_monitors`` is built as ``Cls()`` for every run and asked after
+    the built-in ones. To fail a run (``RunFailed`` with the series so far), raise
+    ``colloidkit.integrators.errors.IntegrationError``.
+    """
+
+    name: ClassVar[str]
+    kind: ClassVar[str] = "monitor"
+
+    def start(self, run: Any) -> None:
+        """Called once at the initial state, before the first step."""
+
+    def observe(self, run: Any) -> None:
+        """Record the accepted step."""
+
+    def at_cycle(self, run: Any) -> Stop | Restart | None:
+        """Answer at a step that completed an averaging cycle (before ``at_step``)."""
+        return None
+
+    def at_step(self, run: Any) -> Stop | Restart | None:
+        """Answer after each accepted step."""
+        return None
+
+    def summary(self, run: Any) -> dict[str, Any]:
+        """Keys this monitor adds to summary.json at the end of the run."""
+        return {}
+
+    def flags(self, run: Any) -> list[str]:
+        """Warnings this monitor adds to summary.json's ``flags``."""
+        return []

@@ -15,14 +15,22 @@ from dataclasses import dataclass, field
 import pluggy
 
 from colloidkit.core import hookspecs
-from colloidkit.core.interfaces import Component, Constraint, Hydrodynamics, Integrator, Potential
+from colloidkit.core.interfaces import (
+    Component,
+    Constraint,
+    Hydrodynamics,
+    Integrator,
+    Monitor,
+    Potential,
+)
 
 ENTRY_POINT_GROUP = "colloidkit"
-KINDS: dict[str, tuple[str, type[Component]]] = {
+KINDS: dict[str, tuple[str, type[Component] | type[Monitor]]] = {
     "potential": ("colloidkit_register_potentials", Potential),
     "hydrodynamics": ("colloidkit_register_hydrodynamics", Hydrodynamics),
     "constraint": ("colloidkit_register_constraints", Constraint),
     "integrator": ("colloidkit_register_integrators", Integrator),
+    "monitor": ("colloidkit_register_monitors", Monitor),
 }
 
 
@@ -34,7 +42,7 @@ class PluginError(RuntimeError):
 class Entry:
     """One registered model: its class and the distribution/entry point that provided it."""
 
-    cls: type[Component]
+    cls: type[Component] | type[Monitor]
     provider: str
 
 
@@ -46,7 +54,7 @@ class Registry:
     broken: dict[str, str] = field(default_factory=dict)
     manager: pluggy.PluginManager | None = None
 
-    def get(self, kind: str, name: str) -> type[Component]:
+    def get(self, kind: str, name: str) -> type[Component] | type[Monitor]:
         try:
             return self.models[kind][name].cls
         except KeyError:
@@ -75,6 +83,10 @@ class Registry:
 
     def names(self, kind: str) -> list[str]:
         return sorted(self.models[kind])
+
+    def monitors(self) -> list[type[Monitor]]:
+        """The registered Monitor classes, by name: every run builds and asks each of them."""
+        return [self.models["monitor"][name].cls for name in self.names("monitor")]
 
     def add(self, kind: str, cls: type, provider: str) -> None:
         base = KINDS[kind][1]

@@ -1,0 +1,44 @@
+"""Components of a run built from a validated config: the models, the scene, the averaging cycle.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from colloidkit.config import Config
+from colloidkit.core.registry import Registry, registry
+from colloidkit.engine import compilation
+from colloidkit.geometry import lattice as lat
+from colloidkit.model.scene import Scene
+
+
+def build_components(config: Config, reg: Registry | None = None):
+    """Instantiate (potential, hydrodynamics, constraint, integrator) from a config."""
+    compilation.install()  # the first kernel compilation is announced and timed
+    reg = reg or registry()
+    made = []
+    for section in ("potential", "hydrodynamics", "constraint", "integrator"):
+        spec = getattr(config, section)
+        made.append(reg.get(section, spec.kind)(spec.params))
+    return tuple(made)
+
+
+def build_scene(config: Config, reg: Registry | None = None):
+    """The Scene (right-hand side) and the integrator for a config."""
+    reg = reg or registry()
+    potential, hydro, constraint, integrator = build_components(config, reg)
+    control = config.flow.shear_rate if config.flow.mode == "rate" else config.flow.shear_stress
+    scene = Scene(potential, hydro, constraint, config.flow.mode, float(control))
+    if scene.relaxation_basis is not None:
+        scene.compiled = reg.compiled_rate(potential, hydro, scene.relaxation_basis,
+                                           scene.mode == "stress", scene.control)
+    return scene, integrator
+
+
+def averaging_cycle(config: Config, reduced: np.ndarray) -> tuple[float, bool] | None:
+    """(strain length of one averaging cycle, whether it is an exact lattice period) for an
+    LLL-reduced basis: ``run.period`` if set, else ``lattice.averaging_period``; None without
+    layers normal to e2."""
+    if config.run.period:
+        return config.run.period, True
+    return lat.averaging_period(reduced)

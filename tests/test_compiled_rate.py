@@ -217,3 +217,68 @@ def test_contact_in_a_compiled_stage_raises_the_overlap_error(builtin_registry):
     K = np.zeros((6, y.size))
     with pytest.raises(OverlapError, match="overlap"):
         runge_kutta_stages(scene.compiled.rate, squeezed, 0.0, CashKarpStepper.A, K, 6)
+
+
+PAIR_MODULE = '''
+import math
+import numba
+from colloidkit.core.compiled import kernel
+
+@numba.njit(cache=True)
+def decay(r, p):
+    return math.exp(-p[0] * r)
+
+def scaled(c):
+    @numba.njit(cache=True)
+    def f(r, p):
+        return c * decay(r, p)
+    return kernel(f)
+'''
+
+CALLER = '''
+import json, numpy as np, numba
+from colloidkit.core.compiled import KernelSpec, kernel
+import pairs
+
+@numba.njit(cache=True)
+def total(spec, n):
+    s = 0.0
+    for i in range(n):
+        s += spec(0.1 * i)
+    return s
+
+spec = KernelSpec(pairs.decay, np.array([2.0]))
+value = total(spec, 10)
+print(json.dumps({"ident": kernel(pairs.decay).ident, "value": value,
+                  "hits": sum(total.stats.cache_hits.values()),
+                  "closures": [pairs.scaled(2.0).ident, pairs.scaled(3.0).ident]}))
+'''
+
+
+def test_kernels_keep_their_callers_in_the_disk_cache_and_change_with_their_source(tmp_path):
+    """A compiled caller taking a kernel is loaded from numba's cache by the next process; an
+    edit of the kernel's source file gives it a new identity, so the caller compiles afresh
+    instead of running old code; closures capturing different values are different kernels."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / "pairs.py").write_text(PAIR_MODULE)
+    (tmp_path / "caller.py").write_text(CALLER)
+    env = {**os.environ, "PYTHONPATH": f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
+           "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+
+    def once() -> dict:
+        done = subprocess.run([sys.executable, str(tmp_path / "caller.py")], env=env,
+                              capture_output=True, text=True, timeout=300, check=True)
+        return json.loads(done.stdout.strip().splitlines()[-1])
+
+    first, second = once(), once()
+    assert first["ident"] == second["ident"] and first["value"] == second["value"]
+    assert first["hits"] == 0 and second["hits"] == 1
+    assert first["closures"][0] != first["closures"][1]
+    (tmp_path / "pairs.py").write_text(PAIR_MODULE.replace("-p[0] * r", "-2.0 * p[0] * r"))
+    edited = once()
+    assert edited["ident"] != first["ident"] and edited["hits"] == 0
+    assert edited["value"] != first["value"]

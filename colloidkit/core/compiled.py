@@ -36,11 +36,12 @@ import functools
 import hashlib
 import inspect
 import marshal
+import pickle
 import types as pytypes
 from typing import Any
 
 import numba
-from numba.core import cgutils, types
+from numba.core import cgutils, serialize, types
 from numba.core.datamodel import models, register_default
 from numba.core.dispatcher import Dispatcher
 from numba.core.imputils import lower_builtin, lower_constant
@@ -85,9 +86,23 @@ def _callees(func: pytypes.FunctionType) -> list[Dispatcher]:
     return found
 
 
+def _closure_digest(func: pytypes.FunctionType) -> str:
+    """Digest of the values a closure captures (numba compiles them in as constants), or of the
+    closure's identity where they cannot be serialised (then callers are cached per process)."""
+    if func.__closure__ is None:
+        return ""
+    cells = tuple(c.cell_contents for c in func.__closure__)
+    try:
+        data = serialize.dumps(cells)
+    except (pickle.PicklingError, TypeError, AttributeError):
+        data = repr(id(func)).encode()
+    return hashlib.sha256(data).hexdigest()
+
+
 def _identity(func: pytypes.FunctionType) -> str:
     """module.qualname@digest: the digest covers the source files of ``func`` and of every
-    jitted function it calls, transitively (the bytecode where a file is missing)."""
+    jitted function it calls, transitively (the bytecode where a file is missing), and the
+    values closures among them capture."""
     parts, seen, stack = set(), set(), [func]
     while stack:
         f = stack.pop()
@@ -98,6 +113,7 @@ def _identity(func: pytypes.FunctionType) -> str:
             parts.add(_file_digest(inspect.getsourcefile(f)))
         except (TypeError, OSError):
             parts.add(hashlib.sha256(marshal.dumps(f.__code__)).hexdigest())
+        parts.add(_closure_digest(f))
         stack.extend(d.py_func for d in _callees(f))
     digest = hashlib.sha256("".join(sorted(parts)).encode()).hexdigest()[:16]
     return f"{func.__module__}.{func.__qualname__}@{digest}"

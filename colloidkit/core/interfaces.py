@@ -124,23 +124,25 @@ class Integrator(Component):
     @abstractmethod
     def stepper(
         self, fun, t0: float, y0: np.ndarray, t_bound: float, first_step: float | None = None,
-        jac=None,
+        jac=None, *, compiled=None,
     ) -> Stepper:
         """A stepper for fun(t, y) -> dy/dt from (t0, y0), never stepping past t_bound.
 
         ``first_step`` lets a caller that restarts integration (after a lattice-basis reduction)
         carry over the last accepted step size. ``jac(t, y)`` (optional) returns d f / d y as an
         (n, n) array; implicit methods use it instead of finite differences, explicit ones
-        ignore it.
+        ignore it. ``compiled`` (optional, ``colloidkit.core.compiled.CompiledRate``) is the same
+        autonomous rate in compiled code; a stepper may sweep its stages there, or ignore it.
         """
 
     def restart(self, previous: Stepper, fun, y: np.ndarray, t_bound: float,
-                jac=None) -> Stepper:
+                jac=None, *, compiled=None) -> Stepper:
         """A new stepper continuing ``previous`` from the modified state ``y`` at its time.
 
         Override to carry more than the step size (e.g. which method a switching stepper uses).
         """
-        return self.stepper(fun, previous.t, y, t_bound, first_step=previous.h_last, jac=jac)
+        return self.stepper(fun, previous.t, y, t_bound, first_step=previous.h_last, jac=jac,
+                            compiled=compiled)
 
 
 @dataclass(frozen=True)

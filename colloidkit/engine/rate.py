@@ -15,13 +15,11 @@ class StateRate:
     """dy/dt for y = [X.ravel(), Q] (``colloidkit.model.scene``), called as ``rate(t, y)``.
 
     The latest remembered evaluation is reused: every stepper here ends an accepted step by
-    evaluating its new state, which is the simulation's next call. ``compiled`` is the scene's
-    compiled state rate; steppers sweep their stages in it when given.
+    evaluating its new state, which is the simulation's next call.
     """
 
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
-        self.compiled = scene.compiled
         self._last: tuple[bytes | None, np.ndarray | None, Instant | None] = (None, None, None)
 
     def evaluate(self, y: np.ndarray, remember: bool = True) -> tuple[np.ndarray, Instant]:

@@ -133,7 +133,8 @@ class Simulation:
         for m in self.monitors:
             m.start(state)
         self._stepper = self.integrator.stepper(self.rate, state.t, y, math.inf,
-                                                jac=self.rate.jacobian)
+                                                jac=self.rate.jacobian,
+                                                compiled=self.scene.compiled)
         return state
 
     def _loop(self, state: RunState) -> None:
@@ -184,10 +185,12 @@ class Simulation:
             state.f = answer.rate
         if answer.resume == "new":
             self._stepper = self.integrator.stepper(self.rate, state.t, state.y, math.inf,
-                                                    jac=self.rate.jacobian)
+                                                    jac=self.rate.jacobian,
+                                                    compiled=self.scene.compiled)
         elif answer.resume == "restart" or not self._stepper.jump(state.y, state.f):
             self._stepper = self.integrator.restart(self._stepper, self.rate, state.y, math.inf,
-                                                    jac=self.rate.jacobian)
+                                                    jac=self.rate.jacobian,
+                                                    compiled=self.scene.compiled)
 
     def _summary(self, state: RunState) -> dict:
         """summary.json of the run: the simulation's keys, then each monitor's."""

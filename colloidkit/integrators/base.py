@@ -103,8 +103,7 @@ class BaseStepper(Stepper):
     ) -> None:
         y0 = np.array(y0, dtype=float)  # always a copy
         self._user_fun = fun
-        # without ``compiled``, a right-hand side's own ``fun.compiled`` (None if it has none)
-        self.compiled = compiled if compiled is not None else getattr(fun, "compiled", None)
+        self.compiled = compiled
         self._shape = y0.shape
         self._y = y0.reshape(-1)
         self.t = float(t0)

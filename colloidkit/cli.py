@@ -120,11 +120,17 @@ def plugins(as_json: bool) -> None:
              "class": f"{entry.cls.__module__}.{entry.cls.__name__}"}
             for kind, models in reg.models.items() for name, entry in sorted(models.items())]
     broken = [{"provider": p, "error": e} for p, e in reg.broken.items()]
+    conflicts = [{"kind": kind, "name": name, "providers": [e.provider for e in entries]}
+                 for kind, names in reg.conflicts.items() for name, entries in names.items()]
     if as_json:
-        click.echo(json.dumps({"models": rows, "broken": broken}, indent=2))
+        click.echo(json.dumps({"models": rows, "broken": broken, "conflicts": conflicts},
+                              indent=2))
         return
     for r in rows:
         click.echo(f"{r['kind']:<14} {r['name']:<18} {r['provider']}")
+    for c in conflicts:
+        click.echo(f"{'CONFLICT':<14} {c['name']:<18} {c['kind']} claimed by "
+                   f"{' and '.join(c['providers'])}: unusable until one is removed")
     for b in broken:
         click.echo(f"{'BROKEN':<14} {b['provider']:<18} {b['error']}")
 

@@ -521,3 +521,42 @@ def test_plugin_whose_commands_fail_to_register_does_not_break_the_others(tmp_pa
     res = ck("validate", _config(tmp_path), env=env)
     assert res.returncode == 0 and "config_hash" in res.stdout
     assert "badcmd" in res.stderr and "no commands today" in res.stderr
+
+
+_COLLIDING_PLUGIN = ("from colloidkit.core.hookspecs import hookimpl\n"
+                     "from colloidkit_builtin.electrostatics.debye_huckel import DebyeHuckel\n\n"
+                     "class Mine(DebyeHuckel):\n    name = 'debye_huckel'\n\n"
+                     "@hookimpl\ndef colloidkit_register_potentials():\n    return [Mine]\n")
+_WRONG_BASE_PLUGIN = ("from colloidkit.core.hookspecs import hookimpl\n\n"
+                      "class Mine:\n    name = 'mine'\n\n"
+                      "@hookimpl\ndef colloidkit_register_potentials():\n    return [Mine]\n")
+
+
+@pytest.mark.parametrize(("name", "source", "broken_text"), [
+    ("wrongbase", _WRONG_BASE_PLUGIN, "not a Potential"),
+    ("exiter", "import sys\nsys.exit(3)\n", "SystemExit"),
+])
+def test_a_broken_plugin_is_listed_and_every_command_still_works(tmp_path, name, source,
+                                                                 broken_text):
+    _distribution(tmp_path / "site", name, source)
+    env = {**os.environ, "PYTHONPATH": str(tmp_path / "site")}
+    listed = ck("plugins", "--json", env=env)
+    assert listed.returncode == 0, listed.stderr
+    broken = {b["provider"]: b["error"] for b in json.loads(listed.stdout)["broken"]}
+    assert broken_text in broken[f"{name}:{name}"]
+    assert ck("--help", env=env).returncode == 0
+    assert ck("validate", _config(tmp_path), env=env).returncode == 0
+
+
+def test_a_name_two_plugins_claim_is_refused_only_where_it_is_used(tmp_path):
+    _distribution(tmp_path / "site", "collide", _COLLIDING_PLUGIN)
+    env = {**os.environ, "PYTHONPATH": str(tmp_path / "site")}
+    listed = ck("plugins", "--json", env=env)
+    assert listed.returncode == 0
+    conflict, = json.loads(listed.stdout)["conflicts"]
+    assert conflict["name"] == "debye_huckel" and len(conflict["providers"]) == 2
+    used = ck("validate", _config(tmp_path), env=env)  # the base config uses debye_huckel
+    assert used.returncode == 2
+    assert "two potential plugins named 'debye_huckel'" in used.stderr and "collide" in used.stderr
+    other = _config(tmp_path, "other.yaml", potential={"kind": "derjaguin", "kappa": 2.0})
+    assert ck("validate", other, env=env).returncode == 0

@@ -8,13 +8,12 @@ import importlib
 import types
 
 import numpy as np
-import pytest
 from conftest import BUILTIN_MODULES
 
 from colloidkit.config import parse_config
 from colloidkit.core.hookspecs import hookimpl
 from colloidkit.core.interfaces import Monitor, Restart, Stop
-from colloidkit.core.registry import PluginError, build_registry
+from colloidkit.core.registry import build_registry
 from colloidkit.engine.runner import integrate
 
 #: A quick run: dilute fcc2 at a high rate reaches its cycle boundaries in few steps.
@@ -94,5 +93,6 @@ def test_a_monitor_plugin_of_the_wrong_base_class_is_refused():
     class NotAMonitor:
         name = "not_a_monitor"
 
-    with pytest.raises(PluginError, match="not a Monitor"):
-        _registry_with(NotAMonitor)
+    reg = _registry_with(NotAMonitor)
+    assert "not a Monitor" in reg.broken["test:monitors"]
+    assert reg.monitors() == []

@@ -36,11 +36,15 @@ def _plugin_module(name, cls_name="Dup"):
     return mod
 
 
-def test_two_plugins_with_the_same_name_is_an_error_naming_both():
+def test_two_plugins_with_the_same_name_make_only_that_name_unusable():
+    reg = build_registry({"pkg_a:one": _plugin_module("same", "A"),
+                          "pkg_b:two": _plugin_module("same", "B"),
+                          "pkg_c:three": _plugin_module("other", "C")})
     with pytest.raises(PluginError) as err:
-        build_registry({"pkg_a:one": _plugin_module("same", "A"),
-                        "pkg_b:two": _plugin_module("same", "B")})
+        reg.get("potential", "same")
     assert "pkg_a:one" in str(err.value) and "pkg_b:two" in str(err.value)
+    assert reg.get("potential", "other").__name__ == "C"
+    assert "same" not in reg.names("potential")
 
 
 def test_plugin_raising_in_its_hook_is_broken_and_others_still_load():
@@ -56,7 +60,7 @@ def test_plugin_raising_in_its_hook_is_broken_and_others_still_load():
     assert reg.names("potential") == ["fine"]
 
 
-def test_registering_a_non_component_is_refused():
+def test_registering_a_non_component_marks_its_plugin_broken_and_others_load():
     mod = types.ModuleType("wrong")
 
     @hookimpl
@@ -64,8 +68,9 @@ def test_registering_a_non_component_is_refused():
         return [dict]
 
     mod.colloidkit_register_potentials = colloidkit_register_potentials
-    with pytest.raises(PluginError, match="not a Potential"):
-        build_registry({"wrong_pkg:w": mod})
+    reg = build_registry({"wrong_pkg:w": mod, "good_pkg:good": _plugin_module("fine", "G")})
+    assert "not a Potential" in reg.broken["wrong_pkg:w"]
+    assert reg.names("potential") == ["fine"]
 
 
 def test_unknown_kind_lists_installed():

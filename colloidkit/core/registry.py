@@ -1,8 +1,10 @@
 """Plugin discovery: entry points in the group ``colloidkit`` -> pluggy -> kind -> {name: class}.
 
-Built-in models are found exactly like third-party ones. A plugin that fails to import is
-recorded as broken (with its error) and the others still load. Two classes registering the same
-name for the same kind is an error naming both providers.
+Built-in models are found exactly like third-party ones. A plugin that fails to import (even by
+``sys.exit``), whose hook raises, or that registers a class of the wrong base or without a name
+is recorded as broken with its error, and everything else still loads. Two classes registering
+the same name for the same kind make that name unusable (asking for it names both providers);
+every other name works.
 """
 
 from __future__ import annotations
@@ -52,9 +54,15 @@ class Registry:
 
     models: dict[str, dict[str, Entry]] = field(default_factory=lambda: {k: {} for k in KINDS})
     broken: dict[str, str] = field(default_factory=dict)
+    #: kind -> name -> the entries that claim it (two or more): such a name is not usable
+    conflicts: dict[str, dict[str, list[Entry]]] = field(
+        default_factory=lambda: {k: {} for k in KINDS})
     manager: pluggy.PluginManager | None = None
 
     def get(self, kind: str, name: str) -> type[Component] | type[Monitor]:
+        claimants = self.conflicts.get(kind, {}).get(name)
+        if claimants:
+            raise PluginError(_conflict_message(kind, name, claimants))
         try:
             return self.models[kind][name].cls
         except KeyError:
@@ -89,20 +97,31 @@ class Registry:
         return [self.models["monitor"][name].cls for name in self.names("monitor")]
 
     def add(self, kind: str, cls: type, provider: str) -> None:
+        """Register ``cls`` under its ``name``; PluginError if it is not a class of the kind's
+        base or has no name. A second class under a taken name moves the name to
+        ``conflicts``."""
         base = KINDS[kind][1]
         if not (isinstance(cls, type) and issubclass(cls, base)):
             raise PluginError(f"{provider} registered {cls!r} as a {kind}, not a {base.__name__}")
         name = getattr(cls, "name", None)
         if not isinstance(name, str) or not name:
             raise PluginError(f"{provider}: {cls.__name__} has no string attribute 'name'")
+        entry = Entry(cls, provider)
+        if name in self.conflicts[kind]:
+            self.conflicts[kind][name].append(entry)
+            return
         existing = self.models[kind].get(name)
         if existing is not None and existing.cls is not cls:
-            raise PluginError(
-                f"two {kind} plugins named {name!r}: "
-                f"{existing.cls.__module__}.{existing.cls.__name__} (from {existing.provider}) "
-                f"and {cls.__module__}.{cls.__name__} (from {provider})"
-            )
-        self.models[kind][name] = Entry(cls, provider)
+            self.conflicts[kind][name] = [self.models[kind].pop(name), entry]
+            return
+        self.models[kind][name] = entry
+
+
+def _conflict_message(kind: str, name: str, claimants: list[Entry]) -> str:
+    listed = " and ".join(f"{e.cls.__module__}.{e.cls.__name__} (from {e.provider})"
+                          for e in claimants)
+    return (f"two {kind} plugins named {name!r}: {listed}; uninstall or rename one to use "
+            f"{name!r} (every other {kind} works)")
 
 
 def _provider(ep: md.EntryPoint) -> str:
@@ -120,7 +139,7 @@ def build_registry(modules: dict[str, object] | None = None) -> Registry:
         for ep in md.entry_points(group=ENTRY_POINT_GROUP):
             try:
                 modules[_provider(ep)] = ep.load()
-            except Exception as exc:  # noqa: BLE001 - any import failure marks the plugin broken
+            except (Exception, SystemExit) as exc:  # noqa: BLE001 - any failure marks it broken
                 reg.broken[_provider(ep)] = "".join(
                     traceback.format_exception_only(type(exc), exc)
                 ).strip()
@@ -135,11 +154,14 @@ def build_registry(modules: dict[str, object] | None = None) -> Registry:
             provider = impl.plugin_name
             try:
                 classes = impl.function()
-            except Exception as exc:  # noqa: BLE001
+            except (Exception, SystemExit) as exc:  # noqa: BLE001
                 reg.broken[provider] = f"{hook_name} raised {type(exc).__name__}: {exc}"
                 continue
             for cls in classes or []:
-                reg.add(kind, cls, provider)
+                try:
+                    reg.add(kind, cls, provider)
+                except PluginError as exc:
+                    reg.broken[provider] = str(exc)
     return reg
 
 

@@ -47,7 +47,7 @@ MUTATIONS = (
     Mutation("second_normal_difference", "colloidkit/analysis/steady_state.py",
              '"N2": dq[_I["S22"]] - dq[_I["S33"]],', '"N2": dq[_I["S33"]] - dq[_I["S22"]],',
              ("tests/test_steady_state.py", "tests/test_rheology.py")),
-    Mutation("debye_huckel_force", "plugins/colloidkit_builtin/electrostatics/kernels.py",
+    Mutation("debye_huckel_force", "plugins/colloidkit_builtin/electrostatics/debye_huckel.py",
              "return u, -u * (kappa + inv), u *", "return u, -u * kappa, u *",
              ("tests/electrostatics",)),
     Mutation("einstein_coefficient", "plugins/colloidkit_builtin/hydrodynamics/dilute.py",

@@ -170,6 +170,6 @@ def test_module_names_resolve_by_file_and_source_text():
 def test_paths_resolve_under_the_repository_and_plugins():
     assert path_exists("colloidkit/analysis/floquet.py")
     assert path_exists("plugins/colloidkit_builtin/hydrodynamics/fused.py")
-    assert path_exists("colloidkit_builtin/electrostatics/kernels.py")
+    assert path_exists("colloidkit_builtin/electrostatics/debye_huckel.py")
     assert path_exists("colloidkit/engine/")
     assert not path_exists("colloidkit/floquet.py")

@@ -1,4 +1,5 @@
-"""Interfaces, hook specifications, the plugin registry and the conformance suite.
+"""Interfaces, hook specifications, the plugin registry and compiled-kernel types.
 
-The bottom layer: it imports numpy, pydantic and pluggy only. Plugins build on these names.
+The bottom layer: numpy, pydantic and pluggy, and numba for the kernel types of
+``core.compiled`` (imported only where compiled code is used). Plugins build on these names.
 """

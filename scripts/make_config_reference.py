@@ -102,9 +102,16 @@ def render(schema: dict[str, Any]) -> str:
             lines += [*_description(sub), *_table(sub), ""]
             continue
         kinds = [variant["properties"]["kind"]["const"] for variant in sub["oneOf"]]
-        lines += ["Choose the model with `kind:`: " + ", ".join(f"`{k}`" for k in kinds) + ".", ""]
+        choose = "Choose the model with `kind:`: " + ", ".join(f"`{k}`" for k in kinds) + "."
+        default = sub.get("default", {}).get("kind")
+        if default is not None:
+            choose += (f" Without `kind:`, or without the section, the model is `{default}` "
+                       "(the plugin that declares itself the default).")
+        lines += [choose, ""]
         for variant in sub["oneOf"]:
-            lines += [f"### `{section}: {{kind: {variant['properties']['kind']['const']}}}`", ""]
+            kind = variant["properties"]["kind"]["const"]
+            mark = " (default)" if kind == default else ""
+            lines += [f"### `{section}: {{kind: {kind}}}`{mark}", ""]
             lines += [*_description(variant), *_table(variant, skip=("kind",)), ""]
     lines += sweep_section()
     return "\n".join(lines).rstrip() + "\n"

@@ -4,6 +4,7 @@ import math
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from hypothesis import given, settings
@@ -185,3 +186,112 @@ def test_switching_flow_mode_drops_the_other_control(builtin_registry):
                           builtin_registry, notes.append)
     assert data["flow"] == {"mode": "stress", "shear_stress": 0.02}
     assert [n.keys for n in notes] == [("shear_rate",)]
+
+
+def _with_plugin(hook: str, *classes):
+    """The built-in registry plus a third-party module whose ``hook`` returns ``classes``."""
+    import importlib
+    import types
+
+    from conftest import BUILTIN_MODULES
+
+    from colloidkit.core.hookspecs import hookimpl
+    from colloidkit.core.registry import build_registry
+
+    @hookimpl(specname=hook)
+    def register():
+        return list(classes)
+
+    module = types.ModuleType("third_party")
+    module.register = register
+    modules = {k: importlib.import_module(v) for k, v in BUILTIN_MODULES.items()}
+    return build_registry({**modules, "third:party": module})
+
+
+def _default_hydrodynamics():
+    from colloidkit.core.interfaces import Hydrodynamics
+
+    class Mine(Hydrodynamics):
+        name = "mine"
+        default = True
+
+        def resistance(self, lattice):
+            raise NotImplementedError
+
+    return Mine
+
+
+def test_left_out_plugin_sections_get_the_kind_that_declares_itself_default(base_config,
+                                                                             builtin_registry):
+    for section in ("hydrodynamics", "constraint", "integrator"):
+        del base_config[section]
+    resolved = parse_config(base_config, builtin_registry).resolved()
+    for section in ("hydrodynamics", "constraint", "integrator"):
+        kind = resolved[section]["kind"]
+        assert builtin_registry.get(section, kind).default
+        assert [n for n in builtin_registry.names(section)
+                if builtin_registry.get(section, n).default] == [kind]
+    assert not any(builtin_registry.get("potential", n).default
+                   for n in builtin_registry.names("potential"))
+
+
+def test_two_default_claimants_make_the_kind_required_and_are_named(base_config):
+    reg = _with_plugin("colloidkit_register_hydrodynamics", _default_hydrodynamics())
+    del base_config["hydrodynamics"]
+    with pytest.raises(ConfigError) as err:
+        parse_config(base_config, reg)
+    message = str(err.value)
+    assert message.startswith("hydrodynamics.kind: required")
+    assert "'dilute' (from colloidkit:hydrodynamics)" in message
+    assert "'mine' (from third:party)" in message
+    base_config["hydrodynamics"] = {"kind": "dilute"}
+    assert parse_config(base_config, reg).hydrodynamics.kind == "dilute"
+    schema = json_schema(reg)
+    assert "hydrodynamics" in schema["required"]
+    assert "default" not in schema["properties"]["hydrodynamics"]
+
+
+def test_a_plugin_section_without_a_default_is_required(base_config, builtin_registry):
+    del base_config["potential"]
+    with pytest.raises(ConfigError, match=r"^potential: required section is missing; "
+                                          r"installed kinds: debye_huckel, derjaguin"):
+        parse_config(base_config, builtin_registry)
+    base_config["potential"] = {"kappa": 2.0}
+    with pytest.raises(ConfigError, match=r"^potential\.kind: required; installed kinds: "):
+        parse_config(base_config, builtin_registry)
+
+
+def test_a_third_party_default_potential_makes_the_potential_section_optional(base_config):
+    from colloidkit.core.interfaces import Potential
+
+    class Flat(Potential):
+        name = "flat"
+        default = True
+
+        def energy(self, lattice):
+            return 0.0
+
+        def stress(self, lattice):
+            return np.zeros((3, 3))
+
+        def modulus(self, lattice):
+            return 0.0
+
+    reg = _with_plugin("colloidkit_register_potentials", Flat)
+    del base_config["potential"]
+    assert parse_config(base_config, reg).potential.kind == "flat"
+    assert json_schema(reg)["required"] == ["lattice", "flow"]
+
+
+def test_schema_gives_each_default_kind_and_requires_the_sections_without_one(builtin_registry):
+    schema = json_schema(builtin_registry)
+    assert schema["required"] == ["lattice", "potential", "flow"]
+    assert "default" not in schema["properties"]["potential"]
+    for section in ("hydrodynamics", "constraint", "integrator"):
+        sub = schema["properties"][section]
+        default = sub["default"]["kind"]
+        assert builtin_registry.get(section, default).default
+        for variant in sub["oneOf"]:
+            kind = variant["properties"]["kind"]
+            assert ("kind" not in variant.get("required", [])) == (kind["const"] == default)
+            assert kind.get("default") == (default if kind["const"] == default else None)

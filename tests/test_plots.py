@@ -4,6 +4,7 @@ import csv
 import json
 import math
 import shutil
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -17,10 +18,12 @@ from colloidkit.cli import cli
 from colloidkit.config import load_config, parse_config
 from colloidkit.engine.runner import build_components, integrate
 from colloidkit.io.files import write_run
+from colloidkit.plots.common import MARKERS
+from colloidkit.plots.curves import hydrodynamics_figure
 from colloidkit.plots.energy import energy_figure
 from colloidkit.plots.figures import plot_directory, run_figures
 from colloidkit.plots.runs import load_run, stress_figure
-from colloidkit.plots.sweeps import curve_label, load_sweep, sweep_caption
+from colloidkit.plots.sweeps import SweepRow, curve_label, load_sweep, sweep_caption
 from colloidkit.plots.symmetry import symmetry_band_figure
 from colloidkit.plots.trajectory import base_layer
 from colloidkit.workflows.properties import static_properties
@@ -274,3 +277,34 @@ def test_symmetry_band_spans_the_stress_over_the_breaking_levels_at_each_rate(tm
     stresses = [r["shear_stress"] for r in table]
     assert min(ys) == pytest.approx(min(stresses)) and max(ys) == pytest.approx(max(stresses))
     assert "symmetry_breaking = 1e-06, 1e-04" in _texts(figure)
+
+
+def _kind_rows(kinds, constraints=("base",)):
+    """Steady rate-controlled rows of a hydrodynamics.kind x constraint.kind sweep."""
+    rows = []
+    for kind in kinds:
+        for constraint in constraints:
+            for rate in (0.1, 1.0):
+                values = {"shear_rate": rate, "shear_stress": 2.0 * rate, "viscosity": 2.0,
+                          "uncertainty.shear_rate": 0.0, "uncertainty.shear_stress": 0.01,
+                          "uncertainty.viscosity": 0.01}
+                group = (("hydrodynamics.kind", kind), ("constraint.kind", constraint))
+                rows.append(SweepRow(f"{kind}-{constraint}-{rate}", group, "rate", "ok", values,
+                                     Path("unused"), {"wall_time_s": 1.0, "rhs_evals": 100.0},
+                                     rate))
+    return rows
+
+
+def _legend_markers(plot):
+    legend = plot.figure.axes[-1].get_legend()
+    return {t.get_text(): h.get_marker() for t, h in zip(legend.get_texts(), legend.legend_handles,
+                                                           strict=True)}
+
+
+def test_hydrodynamics_markers_follow_the_sorted_kinds_so_unknown_kinds_get_one():
+    markers = _legend_markers(hydrodynamics_figure(_kind_rows(("zeta", "alpha"),
+                                                              ("base", "other"))))
+    assert markers == {"hydrodynamics=alpha, constraint=base": MARKERS[0],
+                       "hydrodynamics=alpha, constraint=other": MARKERS[0],
+                       "hydrodynamics=zeta, constraint=base": MARKERS[1],
+                       "hydrodynamics=zeta, constraint=other": MARKERS[1]}

@@ -6,7 +6,8 @@
 - ``ensemble``: with ``run.ensemble: N``, the standard error of the mean over N runs started
   from different symmetry-breaking kicks; the summary's averages are then the ensemble means.
 - ``truncation``: the lattice-sum tail bound of the potential (its own rigorous bound, relative)
-  and the Ewald tolerance of the hydrodynamics (relative), applied to each average's magnitude.
+  plus the parameters each component declares in ``truncation_tolerances`` (relative, e.g. an
+  Ewald tolerance), applied to each average's magnitude.
 
 ``uncertainty`` in summary.json is the root-sum-square of the components present;
 ``uncertainty_components`` keeps them apart.
@@ -15,21 +16,31 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from colloidkit.model.summary import SUMMARY_KEYS
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from colloidkit.core.interfaces import Hydrodynamics, Potential
 
 #: Summary keys that are stresses or viscosities (truncation errors apply to them).
 STRESS_LIKE = ("shear_stress", "viscosity", "viscosity_hydrodynamic", "viscosity_electrostatic",
                "N1", "N2", "work_rate", "dissipation_rate")
 
 
-def truncation_budget(summary: dict, potential, hydrodynamics, lattice) -> dict[str, float]:
-    """Relative truncation bounds of the lattice and Ewald sums applied to each average."""
+def truncation_budget(summary: dict, potential: Potential, hydrodynamics: Hydrodynamics,
+                      lattice: np.ndarray) -> dict[str, float]:
+    """Relative truncation bounds of the potential's lattice sum and of the tolerances the
+    components declare (``truncation_tolerances``), applied to each stress-like average."""
     rel = 0.0
     bound = getattr(potential, "truncation_error", None)
     if bound is not None:
         rel += float(bound(lattice).stress_rel)
-    rel += float(getattr(hydrodynamics.params, "ewald_tol", 0.0))
+    for component in (potential, hydrodynamics):
+        rel += sum(float(getattr(component.params, name))
+                   for name in component.truncation_tolerances)
     return {k: abs(summary[k]) * rel if k in STRESS_LIKE and summary.get(k) is not None else 0.0
             for k in SUMMARY_KEYS}
 

@@ -4,8 +4,40 @@ from __future__ import annotations
 
 from typing import Any
 
-from colloidkit.config.sections import ALL_SECTIONS, PLUGIN_SECTIONS, SECTION_MODELS
+from colloidkit.config.sections import (
+    ALL_SECTIONS,
+    PLUGIN_SECTIONS,
+    SECTION_MODELS,
+    default_claimants,
+    required_sections,
+)
 from colloidkit.core.registry import Registry, registry
+
+
+def _plugin_schema(section: str, reg: Registry) -> dict[str, Any]:
+    """``oneOf`` the installed kinds of a plugin section. The default kind (the single plugin
+    declaring ``default``) needs no ``kind:`` and is the section's ``default``."""
+    claimants = default_claimants(section, reg)
+    default = claimants[0] if len(claimants) == 1 else None
+    variants = []
+    for kind_name in reg.names(PLUGIN_SECTIONS[section]):
+        schema = reg.get(PLUGIN_SECTIONS[section], kind_name).Params.model_json_schema()
+        kind = {"const": kind_name}
+        if kind_name == default:
+            kind["default"] = kind_name
+        schema.setdefault("properties", {})["kind"] = kind
+        required = schema.pop("required", [])
+        if kind_name != default:
+            required = ["kind", *required]
+        if required:
+            schema["required"] = required
+        schema["additionalProperties"] = False
+        schema["title"] = f"{section}:{kind_name}"
+        variants.append(schema)
+    out: dict[str, Any] = {"oneOf": variants}
+    if default is not None:
+        out["default"] = {"kind": default}
+    return out
 
 
 def json_schema(reg: Registry | None = None) -> dict[str, Any]:
@@ -14,15 +46,7 @@ def json_schema(reg: Registry | None = None) -> dict[str, Any]:
     props: dict[str, Any] = {}
     for name in ALL_SECTIONS:
         if name in PLUGIN_SECTIONS:
-            variants = []
-            for kind_name in reg.names(PLUGIN_SECTIONS[name]):
-                schema = reg.get(PLUGIN_SECTIONS[name], kind_name).Params.model_json_schema()
-                schema.setdefault("properties", {})["kind"] = {"const": kind_name}
-                schema["required"] = ["kind", *schema.get("required", [])]
-                schema["additionalProperties"] = False
-                schema["title"] = f"{name}:{kind_name}"
-                variants.append(schema)
-            props[name] = {"oneOf": variants}
+            props[name] = _plugin_schema(name, reg)
         else:
             props[name] = SECTION_MODELS[name].model_json_schema()
     return {
@@ -30,6 +54,6 @@ def json_schema(reg: Registry | None = None) -> dict[str, Any]:
         "title": "colloidkit run configuration",
         "type": "object",
         "properties": props,
-        "required": ["lattice", "potential", "flow"],
+        "required": required_sections(reg),
         "additionalProperties": False,
     }

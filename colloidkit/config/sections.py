@@ -10,7 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from pydantic import (
@@ -25,17 +25,51 @@ from pydantic import (
 
 from colloidkit.geometry import lattice as lat
 
+if TYPE_CHECKING:
+    from colloidkit.core.registry import Registry
+
 PLUGIN_SECTIONS = {
     "potential": "potential",
     "hydrodynamics": "hydrodynamics",
     "constraint": "constraint",
     "integrator": "integrator",
 }
-DEFAULT_KINDS = {"hydrodynamics": "dilute", "constraint": "base", "integrator": "auto"}
+#: Framework sections every config must give. A plugin section is required when no installed
+#: plugin of its kind is the default (``colloidkit.core.interfaces.Component.default``).
+REQUIRED_SECTIONS = ("lattice", "flow")
 
 
 class ConfigError(ValueError):
     """An invalid configuration; the message names the offending field."""
+
+
+def default_claimants(section: str, reg: Registry) -> list[str]:
+    """The installed plugins of a plugin section that declare ``default = True``, by name."""
+    kind = PLUGIN_SECTIONS[section]
+    return [name for name in reg.names(kind) if reg.get(kind, name).default]
+
+
+def default_kind(section: str, reg: Registry) -> str | None:
+    """The kind a config gets when it leaves out plugin ``section`` or its ``kind:``.
+
+    The one installed plugin of the section declaring ``default = True``; None when none does.
+    When several do, the config must choose: ConfigError naming each with its provider.
+    """
+    claimants = default_claimants(section, reg)
+    if len(claimants) > 1:
+        kind = PLUGIN_SECTIONS[section]
+        listed = ", ".join(f"{name!r} (from {reg.models[kind][name].provider})"
+                           for name in claimants)
+        raise ConfigError(f"{section}.kind: required, since several installed {kind} plugins "
+                          f"claim to be the default: {listed}; set {section}.kind to one of them")
+    return claimants[0] if claimants else None
+
+
+def required_sections(reg: Registry) -> list[str]:
+    """The sections a config must give: REQUIRED_SECTIONS and each plugin section without a
+    single default among the installed plugins, in ALL_SECTIONS order."""
+    return [name for name in ALL_SECTIONS if name in REQUIRED_SECTIONS
+            or (name in PLUGIN_SECTIONS and len(default_claimants(name, reg)) != 1)]
 
 
 class _Section(BaseModel):

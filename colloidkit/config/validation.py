@@ -15,14 +15,15 @@ from colloidkit.config.overrides import apply_overrides
 from colloidkit.config.reading import read_yaml
 from colloidkit.config.sections import (
     ALL_SECTIONS,
-    DEFAULT_KINDS,
     PLUGIN_SECTIONS,
+    REQUIRED_SECTIONS,
     SECTION_MODELS,
     Config,
     ConfigError,
     LatticeConfig,
     PluginSection,
     RunConfig,
+    default_kind,
 )
 from colloidkit.core.registry import PluginError, Registry, registry
 from colloidkit.geometry import lattice as lat
@@ -48,14 +49,18 @@ def _format(section: str, exc: ValidationError, model: type[BaseModel]) -> str:
 
 
 def _plugin_section(section: str, data: Any, reg: Registry) -> PluginSection:
-    if data is None:
+    """Validate plugin ``section``; without ``kind:`` (or the section) it gets the default kind."""
+    missing = data is None
+    if missing:
         data = {}
     if not isinstance(data, dict):
         raise ConfigError(f"{section}: expected a mapping, got {type(data).__name__}")
     data = dict(data)
-    kind = data.pop("kind", DEFAULT_KINDS.get(section))
+    kind = data.pop("kind") if "kind" in data else default_kind(section, reg)
     if kind is None:
-        raise ConfigError(f"{section}.kind: required; installed: {', '.join(reg.names(section))}")
+        what = f"{section}: required section is missing" if missing else f"{section}.kind: required"
+        installed = ", ".join(reg.names(PLUGIN_SECTIONS[section])) or "none"
+        raise ConfigError(f"{what}; installed kinds: {installed}")
     try:
         cls = reg.get(PLUGIN_SECTIONS[section], str(kind))
     except PluginError as exc:
@@ -91,7 +96,7 @@ def parse_config(data: Any, reg: Registry | None = None) -> Config:
     for key in data:
         if key not in ALL_SECTIONS:
             raise ConfigError(f"{key}: unknown section{_suggest(str(key), list(ALL_SECTIONS))}")
-    for key in ("lattice", "potential", "flow"):
+    for key in REQUIRED_SECTIONS:
         if key not in data:
             raise ConfigError(f"{key}: required section is missing")
     _check_finite(data, "")

@@ -26,11 +26,17 @@ class Params(BaseModel):
 
 
 class Component(ABC):
-    """What every plugin class shares."""
+    """What every plugin class shares.
+
+    ``default``: True for the model a config gets when it leaves out this kind's section or the
+    section's ``kind:``. At most one installed class of a kind may claim it: with several,
+    leaving the kind out is a ConfigError naming them; with none, the section is required.
+    """
 
     name: ClassVar[str]
     kind: ClassVar[str]
     Params: ClassVar[type[Params]] = Params
+    default: ClassVar[bool] = False
 
     def __init__(self, params: Params | None = None) -> None:
         self.params = params if params is not None else self.Params()
@@ -48,6 +54,10 @@ class Potential(Component):
     """
 
     kind = "potential"
+    #: Parameters whose values bound the relative truncation error of the stress; the error
+    #: budget (``colloidkit.analysis.uncertainty``) adds them to the bound of the potential's
+    #: ``truncation_error(X)``, when it has one (``colloidkit.geometry.lattice_sums``).
+    truncation_tolerances: ClassVar[tuple[str, ...]] = ()
 
     @abstractmethod
     def energy(self, lattice: np.ndarray) -> float:
@@ -78,6 +88,9 @@ class Hydrodynamics(Component):
     #: True when R_TE depends on X only through the volume fraction, which the dynamics keeps
     #: fixed (traceless G), so the simulation may evaluate it once per run.
     constant: ClassVar[bool] = False
+    #: Parameters that bound the relative truncation error of R_TE (e.g. an Ewald sum's
+    #: tolerance); the error budget (``colloidkit.analysis.uncertainty``) adds their values.
+    truncation_tolerances: ClassVar[tuple[str, ...]] = ()
 
     @abstractmethod
     def resistance(self, lattice: np.ndarray) -> np.ndarray:

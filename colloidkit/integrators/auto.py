@@ -195,6 +195,7 @@ class Auto(Integrator):
 
     name = "auto"
     Params = AutoParams
+    default = True
     convergence_knobs = CONVERGENCE_KNOBS
 
     def stepper(

@@ -24,9 +24,6 @@ from colloidkit.plots.common import (
 )
 from colloidkit.plots.sweeps import SweepRow, curve_label, sweep_caption, sweep_table
 
-#: Paper Fig. 11 symbols per hydrodynamics kind.
-HYDRO_MARKERS = {"stokesian": "^", "far_field": "s", "dilute": "v"}
-
 
 @dataclass(frozen=True)
 class Panel:
@@ -137,16 +134,21 @@ def rheology_figure(rows: list[SweepRow]) -> Plot:
 
 
 def hydrodynamics_figure(rows: list[SweepRow]) -> Plot:
-    """The rheology curves with one curve per ``hydrodynamics.kind`` (paper Fig. 11)."""
+    """The rheology curves with one curve per ``hydrodynamics.kind`` (paper Fig. 11); each kind
+    has its marker, by the sorted order of the kinds in the sweep, and the curves of one kind
+    (other axes) their colours."""
     def kind(r: SweepRow) -> tuple:
         return tuple(sorted(r.group, key=lambda kv: kv[0] != "hydrodynamics.kind"))
+
+    kinds = sorted({str(dict(r.group)["hydrodynamics.kind"]) for r in rows})
+
+    def marker_of(group: tuple, _i: int) -> str:
+        return MARKERS[kinds.index(str(dict(group)["hydrodynamics.kind"])) % len(MARKERS)]
 
     fig, axes = new_figure("Effect of the hydrodynamic approximation (cf. paper Fig. 11)",
                             sweep_caption(rows, ("shear_stress", "viscosity")), ncols=2,
                             size=(9.0, 4.6))
-    rheology_axes(axes, rows, (RATE_STRESS, STRESS_VISCOSITY), kind, curve_label,
-                  lambda g, i: HYDRO_MARKERS.get(dict(g)["hydrodynamics.kind"],
-                                                 MARKERS[i % len(MARKERS)]))
+    rheology_axes(axes, rows, (RATE_STRESS, STRESS_VISCOSITY), kind, curve_label, marker_of)
     return Plot("hydrodynamics", fig, sweep_table(rows, RHEOLOGY_KEYS, {}))
 
 

@@ -43,6 +43,7 @@ class Base(Constraint):
 
     name = "base"
     Params = ConstraintParams
+    default = True
 
     def relaxation(self, exf: np.ndarray) -> np.ndarray:
         g = np.zeros((3, 3))

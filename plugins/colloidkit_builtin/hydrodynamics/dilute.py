@@ -22,6 +22,7 @@ class Dilute(Hydrodynamics):
     name = "dilute"
     Params = DiluteParams
     constant = True
+    default = True
 
     def resistance(self, lattice: np.ndarray) -> np.ndarray:
         return 2.0 * (1.0 + 2.5 * volume_fraction(lattice)) * np.eye(5)

@@ -156,6 +156,7 @@ class FarField(Hydrodynamics):
     #: the methods the compiled kernel (``compiled_kernel``) computes
     compiled_methods: ClassVar[tuple[str, ...]] = ("resistance",)
     convergence_knobs: ClassVar[dict[str, dict[str, Any]]] = {"ewald_tol": EWALD_KNOB}
+    truncation_tolerances: ClassVar[tuple[str, ...]] = ("ewald_tol",)
 
     def __init__(self, params: FarFieldParams | None = None) -> None:
         from colloidkit_builtin.hydrodynamics import stokesian_kernels as kern
@@ -187,6 +188,7 @@ class Stokesian(Hydrodynamics):
         "lubrication_cutoff": {"values": (3.0, 3.5, 4.0, 5.0), "reference": 6.0,
                                "model_choice": True},
     }
+    truncation_tolerances: ClassVar[tuple[str, ...]] = ("ewald_tol",)
 
     def __init__(self, params: StokesianParams | None = None) -> None:
         from colloidkit_builtin.hydrodynamics import stokesian_kernels as kern

@@ -206,8 +206,10 @@ class RunConfig(_Section):
                                       "lattice.noise > 0)")
     energy_balance_tol: float = Field(default=1e-3, gt=0.0,
                                       description="flag runs whose eq. 17 residual exceeds this")
-    max_wall_time_s: float | None = Field(default=None, gt=0.0,
-                                          description="stop (steady: false) after this long")
+    max_wall_time_s: float | None = Field(
+        default=None, gt=0.0,
+        description="stop (steady: false) after this much run time (s; numba compilation "
+                    "excluded, as in wall_time_s)")
     symmetry_breaking: float = Field(
         default=1e-6, gt=0.0, lt=0.01,
         description="strain of the perturbation every steady orbit must survive: an orbit with "

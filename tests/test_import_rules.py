@@ -32,6 +32,9 @@ LAYERS = {
     "cli": 7,
     "__main__": 8,
 }
+#: Lower layers a part must not import although the order allows it: figures are drawn from files
+#: on disk, never from a live engine.
+FORBIDDEN = {"plots": {"engine"}}
 #: What the built-in physics plugins may use of the framework.
 PLUGIN_LAYERS = {"core", "geometry", "model"}
 PLUGIN_PACKAGES = ("colloidkit_builtin", "colloidkit_studies", "colloidkit_dlvo")
@@ -100,7 +103,9 @@ def test_imports_run_downwards(path, module):
         target = _part(name)
         if target is None or target == own:  # the root package holds only __version__
             continue
-        if LAYERS[target] >= LAYERS[own]:
+        if target in FORBIDDEN.get(own, ()):
+            bad.append(f"line {line}: {own} must not import {name}")
+        elif LAYERS[target] >= LAYERS[own]:
             bad.append(f"line {line}: {own} (layer {LAYERS[own]}) imports {name} "
                        f"(layer {LAYERS[target]})")
     assert not bad, f"{module}:\n" + "\n".join(bad)

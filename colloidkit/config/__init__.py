@@ -11,9 +11,11 @@ a YAML date or ``!!binary`` value is an error naming the field.
 
 Modules: ``sections`` (the models and ``Config``), ``reading`` (YAML and its checks),
 ``overrides`` (``--set`` and kind switches), ``validation`` (``parse_config``, ``load_config``),
-``schema`` (``json_schema``). Every public name is importable from ``colloidkit.config``.
+``schema`` (``json_schema``), ``components`` (``build_components``). Every public name is
+importable from ``colloidkit.config``.
 """
 
+from colloidkit.config.components import COMPONENT_SECTIONS, build_components
 from colloidkit.config.overrides import (
     FLOW_CONTROLS,
     SWITCH_KEYS,
@@ -57,7 +59,8 @@ from colloidkit.config.validation import (
 )
 
 __all__ = [
-    "ALL_SECTIONS", "FLOW_CONTROLS", "MIN_CYCLE_FRACTION", "PLAIN_TYPES", "PLUGIN_SECTIONS",
+    "ALL_SECTIONS", "COMPONENT_SECTIONS", "build_components", "FLOW_CONTROLS",
+    "MIN_CYCLE_FRACTION", "PLAIN_TYPES", "PLUGIN_SECTIONS",
     "REQUIRED_SECTIONS", "SECTION_MODELS", "SWITCH_KEYS", "Config", "ConfigError", "DroppedKeys",
     "DuplicateKeyError", "FlowConfig", "LatticeConfig", "OutputConfig", "PluginSection",
     "RunConfig", "StrictLoader", "accepted_keys", "apply_overrides", "apply_settings",

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from colloidkit.config import Config
+from colloidkit.config import build_components as _build
 from colloidkit.core.registry import Registry, registry
 from colloidkit.engine import compilation
 from colloidkit.geometry import lattice as lat
@@ -13,14 +14,11 @@ from colloidkit.model.scene import Scene
 
 
 def build_components(config: Config, reg: Registry | None = None):
-    """Instantiate (potential, hydrodynamics, constraint, integrator) from a config."""
-    compilation.install()  # the first kernel compilation is announced and timed
-    reg = reg or registry()
-    made = []
-    for section in ("potential", "hydrodynamics", "constraint", "integrator"):
-        spec = getattr(config, section)
-        made.append(reg.get(section, spec.kind)(spec.params))
-    return tuple(made)
+    """(potential, hydrodynamics, constraint, integrator) of a config
+    (``colloidkit.config.build_components``), with the compile listener installed first: the
+    components' first kernel compilation is announced and timed."""
+    compilation.install()
+    return _build(config, reg)
 
 
 def build_scene(config: Config, reg: Registry | None = None):

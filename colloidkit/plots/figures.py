@@ -43,8 +43,7 @@ def run_figures(run: RunData) -> list[Plot]:
     if layer is not None:
         plots.append(trajectory_figure(run, layer))
         if run.config_path.exists():
-            from colloidkit.config import load_config
-            from colloidkit.engine.runner import build_components
+            from colloidkit.config import build_components, load_config
 
             potential = build_components(load_config(run.config_path))[0]
             plots.append(energy_figure(run, layer, potential))

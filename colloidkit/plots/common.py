@@ -51,6 +51,17 @@ def log_ticks(ax) -> None:
         axis.set_minor_formatter(NullFormatter())
 
 
+def log_axes(ax, xlabel: str, ylabel: str) -> None:
+    """Log-log axes with their labels, a light grid on major and minor ticks, and
+    ``log_ticks``."""
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, which="both", lw=0.3, color="0.85")
+    log_ticks(ax)
+
+
 def fmt(value: float | None, digits: int = 4) -> str:
     """``value`` to ``digits`` significant digits for a caption; 'n/a' if missing or not finite."""
     return "n/a" if value is None or not math.isfinite(value) else f"{value:.{digits}g}"

@@ -17,6 +17,7 @@ from colloidkit.plots.common import (
     GREY,
     MARKERS,
     Plot,
+    log_axes,
     log_ticks,
     new_figure,
     positive,
@@ -86,12 +87,7 @@ def rheology_axes(axes: list, rows: list[SweepRow], panels: Sequence[Panel],
         for ax, panel in zip(axes, panels, strict=True):
             _draw_curve(ax, members, panel, COLORS[i % len(COLORS)], marker_of(group, i))
     for ax, panel in zip(axes, panels, strict=True):
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel(panel.xlabel)
-        ax.set_ylabel(panel.ylabel)
-        ax.grid(True, which="both", lw=0.3, color="0.85")
-        log_ticks(ax)
+        log_axes(ax, panel.xlabel, panel.ylabel)
     handles = [Line2D([], [], color=COLORS[i % len(COLORS)], marker=marker_of(g, i), ms=5,
                       label=label(g)) for i, g in enumerate(groups)]
     axes[-1].legend(handles=handles + _status_handles(rows), fontsize=6.5, loc="best")

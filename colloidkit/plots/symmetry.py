@@ -8,7 +8,7 @@ from colloidkit.plots.common import (
     COLORS,
     MARKERS,
     Plot,
-    log_ticks,
+    log_axes,
     new_figure,
     positive,
     visible_errors,
@@ -50,11 +50,6 @@ def symmetry_band_figure(rows: list[SweepRow], axis: str) -> Plot:
                     yerr=visible_errors(ys, [r.get("uncertainty.shear_stress") for r in pts]),
                     ls="none", marker=MARKERS[j % len(MARKERS)], ms=5, capsize=2,
                     color="0.2", mfc="white", label=f"{axis_name(axis)} = {level}")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel(r"shear rate $\dot\gamma$")
-    ax.set_ylabel(r"shear stress $\tau$")
-    ax.grid(True, which="both", lw=0.3, color="0.85")
-    log_ticks(ax)
+    log_axes(ax, r"shear rate $\dot\gamma$", r"shear stress $\tau$")
     ax.legend(fontsize=7, loc="best")
     return Plot("symmetry_band", fig, sweep_table(rated, ("shear_stress",), {}))

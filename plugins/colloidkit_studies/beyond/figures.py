@@ -44,7 +44,7 @@ def _rel_sigma_span(runs: list[dict]) -> str:
 
 def map_figure(data: dict[str, Any]) -> Any:
     """eta(theta, rate) as cells on a log-rate axis, stress extrema marked (Plot)."""
-    from colloidkit.plots.figures import Plot, log_ticks, new_figure
+    from colloidkit.plots.common import Plot, log_ticks, new_figure
 
     runs = [r for r in data["map_runs"] if r["viscosity"] is not None and not r["failed"]]
     thetas = np.array(sorted({r["theta"] for r in data["map_runs"]}))
@@ -89,7 +89,7 @@ def _theta_colour(theta: float) -> Any:
 
 def curves_figure(data: dict[str, Any]) -> Any:
     """Stress vs rate and viscosity vs stress, one curve per theta (Plot)."""
-    from colloidkit.plots.figures import Plot, log_ticks, new_figure
+    from colloidkit.plots.common import Plot, log_axes, new_figure
 
     runs = [r for r in data["map_runs"] if r["viscosity"] is not None and not r["failed"]]
     caption = ("Controlled rate; hollow: not steady. Error bars: 1 sigma of the stress "
@@ -111,22 +111,15 @@ def curves_figure(data: dict[str, Any]) -> Any:
         for ax, xs, ys in ((axes[0], x, tau), (axes[1], tau, eta)):
             ax.plot(xs, ys, "o", color=c, ms=3)
             ax.plot(xs[hollow], ys[hollow], "o", mfc="white", mec=c, ms=5)
-    labels = ((r"shear rate $\dot\gamma$", r"shear stress $\tau$"),
-              (r"shear stress $\tau$", r"viscosity $\eta$"))
-    for ax, (xl, yl) in zip(axes, labels, strict=True):
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel(xl)
-        ax.set_ylabel(yl)
-        ax.grid(True, which="both", lw=0.3, color="0.85")
-        log_ticks(ax)
+    log_axes(axes[0], r"shear rate $\dot\gamma$", r"shear stress $\tau$")
+    log_axes(axes[1], r"shear stress $\tau$", r"viscosity $\eta$")
     axes[0].legend(title=r"$\theta$ [deg]", fontsize=6, ncol=2)
     return Plot("flow_curves", fig, _map_table(data))
 
 
 def critical_figure(data: dict[str, Any]) -> Any:
     """Critical stresses and the viscosity jump vs theta, paper values at fcc2 (Plot)."""
-    from colloidkit.plots.figures import Plot, log_ticks, new_figure
+    from colloidkit.plots.common import Plot, log_ticks, new_figure
 
     rows = data["orientations"]
     paper = data["paper"]
@@ -181,7 +174,7 @@ def critical_figure(data: dict[str, Any]) -> Any:
 
 def polycrystal_figure(data: dict[str, Any]) -> Any:
     """Voigt and Reuss curves beside the single crystals (Plot)."""
-    from colloidkit.plots.figures import Plot, log_ticks, new_figure
+    from colloidkit.plots.common import Plot, log_axes, new_figure
 
     poly = data["polycrystal"]
     table: dict[str, list] = {"curve": [], "rate": [], "stress": [], "viscosity": [],
@@ -233,22 +226,15 @@ def polycrystal_figure(data: dict[str, Any]) -> Any:
         for ax, xs, ys in ((axes[0], rate, tau), (axes[1], tau, tau / rate)):
             ax.plot(xs, ys, color="tab:orange", ls=ls, lw=1.6, label=f"Reuss {sweep}")
         add(f"reuss_{sweep}", cur["rate"], cur["stress"], cur["extrapolated"])
-    labels = ((r"(mean) shear rate $\dot\gamma$", r"shear stress $\tau$"),
-              (r"shear stress $\tau$", r"viscosity $\eta$"))
-    for ax, (xl, yl) in zip(axes, labels, strict=True):
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel(xl)
-        ax.set_ylabel(yl)
-        ax.grid(True, which="both", lw=0.3, color="0.85")
-        log_ticks(ax)
+    log_axes(axes[0], r"(mean) shear rate $\dot\gamma$", r"shear stress $\tau$")
+    log_axes(axes[1], r"shear stress $\tau$", r"viscosity $\eta$")
     axes[1].legend(fontsize=6.5)
     return Plot("polycrystal", fig, table)
 
 
 def hysteresis_figure(data: dict[str, Any]) -> Any:
     """Viscosity vs stress of the up and down controlled-stress sweeps of fcc2 (Plot)."""
-    from colloidkit.plots.figures import Plot, log_ticks, new_figure
+    from colloidkit.plots.common import Plot, log_axes, new_figure
 
     hyst = data["hysteresis"]
     table: dict[str, list] = {"sweep": [], "stress": [], "rate": [], "rate_sigma": [],
@@ -291,12 +277,7 @@ def hysteresis_figure(data: dict[str, Any]) -> Any:
         if ref.get(key):
             ax.axvline(ref[key], color="0.3", ls=ls, lw=1)
     ax.axvline(ys["yield_stress"], color="k", ls="-.", lw=1)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel(r"shear stress $\tau$  [$3\epsilon\psi^2/a^2$]")
-    ax.set_ylabel(r"viscosity $\eta$  [$\eta_s$]")
-    ax.grid(True, which="both", lw=0.3, color="0.85")
-    log_ticks(ax)
+    log_axes(ax, r"shear stress $\tau$  [$3\epsilon\psi^2/a^2$]", r"viscosity $\eta$  [$\eta_s$]")
     ax.legend(fontsize=7)
     return Plot("hysteresis", fig, table)
 

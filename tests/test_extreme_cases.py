@@ -198,30 +198,38 @@ def test_shear_rate_1e_5_converges_or_is_flagged(builtin_registry):
 def test_energy_balance_residual_falls_with_rtol_on_a_stiff_run(builtin_registry):
     """The default suite's representative of the slow rate-1e-5 test: the same stiff scene
     (G0/(eta gamma-dot) ~ 2e4, default ``auto``) bounded to 2 cycles, ~2 s a run. The eq. 17
-    residual is integration error, so it must fall as rtol tightens. Measured: 2.5e-3, 1.6e-4,
+    residual of the first cycle (before the second departure from the centre line switches
+    noise on) is integration error, so it must fall as rtol tightens. Measured: 2.5e-3, 1.6e-4,
     5.4e-5 at rtol 1e-4, 1e-5, 1e-6."""
+    from colloidkit.analysis.steady_state import window_averages
+
     residual = {}
     for rtol in (1e-4, 1e-5, 1e-6):
-        _, s = _run(builtin_registry, flow={"mode": "rate", "shear_rate": 1e-5},
-                    run={"max_cycles": 2}, integrator={"rtol": rtol})
-        assert s["flowing"] and np.isfinite(s["energy_balance_error"])
-        residual[rtol] = s["energy_balance_error"]
+        config = parse_config({**copy.deepcopy(SCENE),
+                               "flow": {"mode": "rate", "shear_rate": 1e-5},
+                               "run": {"max_cycles": 2},
+                               "integrator": {"kind": "auto", "rtol": rtol}}, builtin_registry)
+        result = integrate(config, reg=builtin_registry)
+        first = window_averages(result.boundaries[0], result.boundaries[1])
+        assert result.summary["flowing"] and np.isfinite(first["energy_balance_error"])
+        residual[rtol] = first["energy_balance_error"]
     assert residual[1e-5] < residual[1e-4] and residual[1e-6] < residual[1e-5]
     assert residual[1e-6] < 0.1 * residual[1e-4]
 
 
 def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):
     """fcc2 full SD at rate 1e-4 is stiff while the lattice is pinned; its slips are the growth
-    of an unstable mode off the symmetric centre-line path, seeded by any asymmetric
-    integration error. Radau at the run's own rtol 1e-6 (stiff_tolerance_factor 1) biases the
-    mean stress of the first cycles ~13% low against Cash-Karp alone (whose stability-limited
-    steps are far more accurate than asked); the default ``auto`` (RKC while stiff) and Radau
-    at the tightened tolerance must remove most of that bias.
+    of an unstable mode off the symmetric centre-line path. In the first cycle they are seeded
+    by any asymmetric integration error: Radau at the run's own rtol 1e-6
+    (stiff_tolerance_factor 1) biases its mean stress ~12% low against Cash-Karp alone (whose
+    stability-limited steps are far more accurate than asked); the default ``auto`` (RKC while
+    stiff) and Radau at the tightened tolerance must remove most of that bias. From the second
+    departure on, noise of run.symmetry_breaking seeds them instead, and then even the biased
+    integrator agrees.
 
-    Means over 6 cycles: a single cycle's mean moves by ~1.5% under round-off-level changes of
-    the kernels (Cash-Karp 0.018218 -> 0.018488 with the changes a59eba8..04faf23), 6-cycle means
-    by ~0.1%. Measured (f692818 / 04faf23 code): auto -2.2% / -1.1%, tightened Radau -1.9% /
-    -2.4%, Radau at factor 1 -13.2% / -13.0%."""
+    Measured at 35df974 + the recurring-departure rule, first cycle: Cash-Karp 0.01807, auto
+    -0.8%, tightened Radau +0.2%, Radau at factor 1 -11.6%; cycles 2-6 under the noise: 0.01288,
+    0.01274, 0.01285, 0.01288."""
     from colloidkit.analysis.steady_state import window_averages
     from colloidkit.engine.runner import integrate
 
@@ -229,26 +237,31 @@ def test_low_rate_fcc2_stiff_phase_does_not_bias_the_slips(builtin_registry):
         data = copy.deepcopy(SCENE)
         data.update(hydrodynamics={"kind": "stokesian"}, integrator=integrator,
                     flow={"mode": "rate", "shear_rate": 1e-4}, run={"max_cycles": cycles})
-        result = integrate(parse_config(data, builtin_registry), reg=builtin_registry)
-        return window_averages(result.boundaries[0], result.boundaries[cycles])["shear_stress"]
+        b = integrate(parse_config(data, builtin_registry), reg=builtin_registry).boundaries
+        return (window_averages(b[0], b[1])["shear_stress"],
+                window_averages(b[1], b[cycles])["shear_stress"])
 
-    explicit = mean_stress({"kind": "cash_karp"})
+    explicit, explicit_noisy = mean_stress({"kind": "cash_karp"})
     radau = {"kind": "auto", "stiff_method": "radau"}
-    biased = mean_stress({**radau, "stiff_tolerance_factor": 1.0}) - explicit
+    first, noisy = mean_stress({**radau, "stiff_tolerance_factor": 1.0})
+    biased = first - explicit
     assert biased < -0.05 * explicit
+    assert abs(noisy - explicit_noisy) < 0.3 * abs(biased)
     for integrator in ({"kind": "auto"}, radau):
-        assert abs(mean_stress(integrator) - explicit) < 0.3 * abs(biased), integrator
+        assert abs(mean_stress(integrator)[0] - explicit) < 0.3 * abs(biased), integrator
 
 
-def test_slips_seeded_by_round_off_are_counted_and_flagged(builtin_registry):
+def test_slips_seeded_by_round_off_are_handed_to_stated_noise(builtin_registry):
     """fcc2 at rate 1e-4 is held on its symmetric centre line (|G32| ~ 1e-12 of the rate) until
-    the line loses stability, twice per cycle; each slip grows out of round-off, so its timing
-    and the averages depend on numerical noise (docs/accuracy.md): the summary must count the
-    departures in the averaged cycles and flag them. At rate 0.05 the path never sits there."""
+    the line loses stability, twice per cycle; a slip that grows out of round-off has a timing
+    set by numerical noise. The second such departure switches noise of run.symmetry_breaking
+    on, so none is left in the averaged cycles, and the summary says on what the averages
+    depend. At rate 0.05 the path never sits there."""
     _, slow = _run(builtin_registry, flow={"mode": "rate", "shear_rate": 1e-4},
                    run={"max_cycles": 4})
-    assert slow["roundoff_seeded_departures"] >= 2 * slow["cycles"]
-    assert any("grew out of round-off" in f for f in slow["flags"])
+    assert [e["reason"] for e in slow["orbit_escapes"]] == ["roundoff_departures"]
+    assert slow["roundoff_seeded_departures"] == 0 and slow["noise_kicks"] > 0
+    assert any("left a symmetric path by round-off" in f for f in slow["flags"])
     _, fast = _run(builtin_registry)
-    assert fast["roundoff_seeded_departures"] == 0
+    assert fast["roundoff_seeded_departures"] == 0 and not fast["orbit_escapes"]
     assert not any("round-off" in f for f in fast["flags"])

@@ -98,19 +98,21 @@ def _run(builtin_registry, **lattice):
 
 
 def test_noise_replaces_round_off_as_the_seed_of_the_slips(builtin_registry):
-    """fcc2 at rate 1e-4: without noise the slips grow out of round-off (counted, flagged);
-    with it the lateral relaxation never sits at round-off, the kicks fall every interval of
-    strain, and a seeded run repeats exactly. Earlier slips mean a lower stress."""
+    """fcc2 at rate 1e-4: without lattice.noise the slips first grow out of round-off, and the
+    second such departure switches noise of run.symmetry_breaking on; with lattice.noise the
+    lateral relaxation never sits at round-off, the kicks fall every interval of strain from the
+    start, and a seeded run repeats exactly."""
     quiet = _run(builtin_registry)
     noisy = _run(builtin_registry, noise=1e-6)
     again = _run(builtin_registry, noise=1e-6)
-    assert quiet["noise_kicks"] == 0 and quiet["roundoff_seeded_departures"] > 0
-    assert noisy["roundoff_seeded_departures"] == 0
+    assert [e["reason"] for e in quiet["orbit_escapes"]] == ["roundoff_departures"]
+    assert quiet["noise_from_strain"] > 0.0 and quiet["noise_kicks"] > 0
+    assert noisy["roundoff_seeded_departures"] == 0 and not noisy["orbit_escapes"]
+    assert noisy["noise_from_strain"] is None
     assert not any("round-off" in f for f in noisy["flags"])
     intervals = noisy["final_strain"] / 0.005
     assert 0.8 * intervals < noisy["noise_kicks"] <= intervals
     assert again["shear_stress"] == noisy["shear_stress"]
-    assert noisy["shear_stress"] < quiet["shear_stress"]
     assert noisy["energy_balance_error"] < 1e-3
 
 

@@ -8,6 +8,7 @@ from scipy.linalg import expm
 
 from colloidkit.analysis import floquet
 from colloidkit.config import load_config
+from colloidkit.engine.monitors.verdict import OrbitVerdict
 from colloidkit.engine.runner import build_scene, integrate
 from colloidkit.model.scene import relaxation_images
 
@@ -158,3 +159,28 @@ def test_controlled_stress_below_yield_comes_to_rest_on_a_stable_state():
     s = integrate(cfg).summary
     assert s["flowing"] is False and s["stop_reason"] == "at_rest"
     assert s["orbit_stable"] is True and s["rest_growth_rate"] <= 0.0
+
+
+def test_a_second_departure_by_round_off_switches_persistent_noise_on_once():
+    verdict = OrbitVerdict(1e-6)
+    assert not verdict.departures_recur(1)  # one departure: a transient towards an attractor
+    assert verdict.departures_recur(2) and verdict.noise_wanted
+    verdict.noise_started(t=5.0, strain=3.0)
+    assert not verdict.noise_wanted and verdict.noise_from == 3.0
+    assert verdict.escapes == [{"t": 5.0, "strain": 3.0, "reason": "roundoff_departures",
+                                "action": "noise", "multiplier": None, "amplification": None,
+                                "cycles": None}]
+    assert not verdict.departures_recur(5)  # noise is on: departures are its doing now
+    assert "round-off 2 times" in verdict.flags()[0]
+
+
+def test_a_path_left_again_and_again_by_round_off_is_averaged_under_stated_noise():
+    """fcc2 dilute at rate 0.002 returns to the centre line and leaves it whenever round-off
+    decides: no block closes, so no Floquet verdict could start the noise. The second departure
+    does, and no departure in the averaged cycles is round-off's."""
+    cfg = load_config("configs/fcc2_dilute.yaml", ["flow.shear_rate=0.002", "run.max_cycles=12"])
+    s = integrate(cfg).summary
+    assert s["orbit_escapes"][0]["reason"] == "roundoff_departures"
+    assert s["noise_from_strain"] is not None and s["noise_kicks"] > 0
+    assert s["roundoff_seeded_departures"] == 0
+    assert any("round-off 2 times" in f for f in s["flags"])

@@ -215,7 +215,8 @@ class RunConfig(_Section):
         description="strain of the perturbation every steady orbit must survive: an orbit with "
                     "a Floquet multiplier above 1 is left by a kick of this size along its "
                     "unstable direction; one whose transient growth would carry it beyond 1% "
-                    "strain is averaged under persistent noise of this level instead "
+                    "strain, or a run that leaves a symmetric path by round-off twice, is "
+                    "averaged under persistent noise of this level instead "
                     "(docs/accuracy.md, 'Steady means stable')")
 
     @field_validator("steady_keys")

@@ -17,7 +17,8 @@ MAX_ORBIT_KICKS = 8
 class OrbitStability(Monitor):
     """Stops the run (``steady``) at the first window of ``run.cycles`` blocks that agree within
     ``run.steady_tol`` and lie on a stable orbit; kicks off unstable orbits (``unstable_orbit``
-    after MAX_ORBIT_KICKS), or switches ``noise`` on where the verdict asks for it. Records the
+    after MAX_ORBIT_KICKS), or switches ``noise`` on where the verdict asks for it, or where the
+    run keeps leaving a symmetric path by round-off (``OrbitVerdict.departures_recur``). Records the
     accepted steps in ``run.orbit``."""
 
     name = "orbit_stability"
@@ -25,6 +26,7 @@ class OrbitStability(Monitor):
     def __init__(self, noise: NoiseMonitor) -> None:
         self.noise = noise
         self.kick_time: float | None = None  # when to kick off the orbit judged unstable
+        self.segment_start = 0.0  # time of the last kick: departures before it are the past's
 
     def start(self, run: RunState) -> None:
         rc = run.config.run
@@ -43,7 +45,11 @@ class OrbitStability(Monitor):
         def closes(m: int) -> bool:
             return run.orbit.closure(b[-1 - m].lattice, b[-1].lattice)[0] <= rc.steady_tol
 
-        steady = None if self.kick_time is not None else steady_state(
+        # round-off, not stated noise, breaks the symmetry: a path left by it again and again
+        # has averages that depend on it (the windows between departures are not accepted)
+        recurring = self.noise.source is None and verdict.departures_recur(
+            sum(1 for d in run.watch.departure_times if d >= self.segment_start))
+        steady = None if self.kick_time is not None or recurring else steady_state(
             b[run.first:], rc.cycles, rc.steady_tol, self.keys,
             max_multiplicity=rc.max_period_cycles, closes=closes)
         if steady is not None:
@@ -73,6 +79,7 @@ class OrbitStability(Monitor):
         y = run.deformed(rc.symmetry_breaking * self.verdict.unstable)
         run.first = len(run.boundaries) - 1 + min(self.verdict.quiet_cycles, rc.max_cycles // 4)
         self.verdict.kicked(run.t, float(y[9]))
+        self.segment_start = run.t
         run.watch.reset()  # the departure that follows is the kick's, not round-off's
         run.orbit.forget()
         return Restart(y)

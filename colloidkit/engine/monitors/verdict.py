@@ -27,6 +27,10 @@ BEATS = 4
 #: Strain a perturbation may grow to within a block before the linear picture of the orbit,
 #: and with it the orbit's claim to be an attractor, is in doubt.
 AMPLIFIED_LIMIT = 1e-2
+#: Departures from a symmetric path, each grown out of round-off, after which the run is taken
+#: to keep coming back to the path and leaving it when round-off decides: one departure is a
+#: transient on the way to an attractor, a second is a return to the path.
+RECURRING_DEPARTURES = 2
 
 
 class OrbitVerdict:
@@ -43,8 +47,11 @@ class OrbitVerdict:
     then continues under persistent noise of that level (``colloidkit.engine.noise``) and
     averages what the noise makes of it. Off symmetric paths the same growth is that of slow
     passages near saddles, which fix when a slip happens but not whether: it is reported, not
-    acted on. The multipliers of a segment's orbit (the run since its last kick, at period m)
-    are computed once and reused while the window's transient is waited out.
+    acted on. A run that keeps returning to a symmetric path and leaving it by round-off
+    (RECURRING_DEPARTURES, ``departures_recur``) may never close a block for a verdict; it is
+    switched to the same persistent noise. The multipliers of a segment's orbit (the run since
+    its last kick, at period m) are computed once and reused while the window's transient is
+    waited out.
     """
 
     def __init__(self, level: float) -> None:
@@ -111,6 +118,15 @@ class OrbitVerdict:
         self.accepted = mult
         return steady
 
+    def departures_recur(self, count: int) -> bool:
+        """Ask for persistent noise (``noise_wanted``) after ``count`` departures from a
+        symmetric path grown out of round-off, unless noise is on already; True if asked."""
+        if count < RECURRING_DEPARTURES or self.noise_from is not None:
+            return False
+        self.noise_wanted = True
+        self._pending = (None, "roundoff_departures")
+        return True
+
     def _leave(self, orbit: OrbitWatch, mult: Multipliers, vector: np.ndarray, why: str,
                quiet: int, delay: float) -> None:
         """Kick along ``vector`` ``delay`` after the block's end (the same phase of the orbit
@@ -122,8 +138,9 @@ class OrbitVerdict:
     def noise_started(self, t: float, strain: float) -> None:
         (mult, why), self.noise_wanted, self.noise_from = self._pending, False, strain
         self.escapes.append({"t": t, "strain": strain, "reason": why, "action": "noise",
-                             "multiplier": mult.largest, "amplification": mult.amplification,
-                             "cycles": mult.cycles})
+                             "multiplier": None if mult is None else mult.largest,
+                             "amplification": None if mult is None else mult.amplification,
+                             "cycles": None if mult is None else mult.cycles})
 
     def kicked(self, t: float, strain: float) -> None:
         (mult, why), self.unstable = self._pending, None
@@ -135,10 +152,12 @@ class OrbitVerdict:
         """Warnings about the orbit the averages are on."""
         out = []
         if self.noise_from is not None:
-            mult = next(e for e in self.escapes if e["action"] == "noise")
+            noise = next(e for e in self.escapes if e["action"] == "noise")
+            why = (f"the symmetric orbit amplifies perturbations by {noise['amplification']:.2g}"
+                   " within a cycle" if noise["amplification"] is not None else
+                   f"the run left a symmetric path by round-off {RECURRING_DEPARTURES} times")
             out.append(
-                f"the symmetric orbit amplifies perturbations by {mult['amplification']:.2g} "
-                f"within a cycle; averaged from strain {self.noise_from:.4g} on under persistent "
+                f"{why}; averaged from strain {self.noise_from:.4g} on under persistent "
                 f"noise of level {self.level:g} (run.symmetry_breaking), on which the averages "
                 "depend: sweep run.symmetry_breaking for their band (docs/accuracy.md, 'Steady "
                 "means stable')")

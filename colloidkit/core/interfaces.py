@@ -75,6 +75,17 @@ class Potential(Component):
     def modulus(self, lattice: np.ndarray) -> float:
         """G0 = d^2 V / d gamma^2 under affine simple shear X -> (I + gamma e1 e2^T) X."""
 
+    def particle_forces(self, cell: np.ndarray, positions: np.ndarray
+                        ) -> tuple[float, np.ndarray, np.ndarray]:
+        """(V, F, n<xF>) of N particles at Cartesian ``positions`` (N, 3) [a] in the periodic
+        cell whose columns are ``cell`` [a]: V and n<xF> per unit volume with the conventions of
+        ``energy`` and ``stress`` (one particle at the origin gives energy(cell), stress(cell)),
+        and F_i = -d(vol V)/d r_i (N, 3), the force on particle i [3 eps psi^2 a]. Override to
+        let runs with several particles per cell (``lattice.cells``) use this potential."""
+        raise NotImplementedError(
+            f"potential {self.name!r} gives no per-particle forces, so it cannot drive several "
+            "particles per cell (lattice.cells, lattice.positions)")
+
 
 class Hydrodynamics(Component):
     """Maps a lattice to the 5x5 resistance R_TE with T = 2E + nS = R_TE : E (eq. 11).
@@ -95,6 +106,20 @@ class Hydrodynamics(Component):
     @abstractmethod
     def resistance(self, lattice: np.ndarray) -> np.ndarray:
         """R_TE(X), 5x5 symmetric positive definite."""
+
+    def particle_motion(self, cell: np.ndarray, positions: np.ndarray, forces: np.ndarray,
+                        rate_of_strain: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(U', Omega', S) of N torque-free spheres (radius 1, viscosity 1) at ``positions``
+        (N, 3) in the periodic cell ``cell`` (columns), each exerting the force ``forces`` (N, 3)
+        on the fluid, in the imposed rate of strain E (5-vector in
+        ``colloidkit.geometry.tensors.BASIS``): velocities and angular velocities relative to
+        the imposed flow at each centre, U - G r, Omega - w (N, 3), and stresslets S (N, 5).
+        With zero forces 2 E + (1/vol) sum_i S_i = R_TE(cell, positions) E. Override to let
+        runs with several particles per cell use this model."""
+        raise NotImplementedError(
+            f"hydrodynamics {self.name!r} gives no per-particle motion, so it cannot move "
+            "several particles per cell (lattice.cells, lattice.positions)")
 
 
 class Constraint(Component):

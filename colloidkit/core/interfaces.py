@@ -80,7 +80,7 @@ class Potential(Component):
         """(V, F, n<xF>) of N particles at Cartesian ``positions`` (N, 3) [a] in the periodic
         cell whose columns are ``cell`` [a]: V and n<xF> per unit volume with the conventions of
         ``energy`` and ``stress`` (one particle at the origin gives energy(cell), stress(cell)),
-        and F_i = -d(vol V)/d r_i (N, 3), the force on particle i [3 eps psi^2 a]. Override to
+        and F_i = -d(vol V)/d r_i (N, 3), the force on particle i [3 eps psi^2]. Override to
         let runs with several particles per cell (``lattice.cells``) use this potential."""
         raise NotImplementedError(
             f"potential {self.name!r} gives no per-particle forces, so it cannot drive several "

@@ -457,6 +457,21 @@ class PairPotential(Potential):
         """G0 = d^2V/dgamma^2 at gamma = 0 under X -> (I + gamma e1 e2^T) X (eq. 18)."""
         return self.lattice_sums(lattice)[2]
 
+    def particle_forces(self, cell: np.ndarray, positions: np.ndarray
+                        ) -> tuple[float, np.ndarray, np.ndarray]:
+        """(V, F, n<xF>) of N particles at ``positions`` (N, 3) [a] in the periodic ``cell``
+        (columns) [a]: ``particle_sums.converged_particle_sum`` (same tolerance as the lattice
+        sums; one particle at the origin gives ``energy_and_stress(cell)`` and F = 0)."""
+        from colloidkit.geometry.particle_sums import converged_particle_sum
+
+        x = np.ascontiguousarray(cell, dtype=np.float64)
+        r = np.ascontiguousarray(positions, dtype=np.float64)
+        if r.ndim != 2 or r.shape[0] < 1 or r.shape[1] != 3 or x.shape != (3, 3):
+            raise ValueError(f"particle_forces: need a 3x3 cell and (N, 3) positions, N >= 1; "
+                             f"got {x.shape} and {r.shape}")
+        v, forces, stress, _ = converged_particle_sum(x, r, *self.sum_arguments())
+        return v, forces, stress
+
     def truncation_error(self, lattice: np.ndarray, with_modulus: bool = False
                          ) -> TruncationError:
         """Cutoff and the bounds on what it drops from V, n<xF> and G0 (absolute, relative), at

@@ -123,6 +123,22 @@ def resistance_te(cell: np.ndarray, positions: np.ndarray | None = None, *,
                                                   *lubrication_tables()))
 
 
+def motion_inputs(cell: np.ndarray, positions: np.ndarray, forces: np.ndarray,
+                  rate_of_strain: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(cell, positions, forces, E_inf) of ``particle_motion`` as contiguous float arrays,
+    shapes (3, 3), (N, 3), (N, 3), (5,) checked."""
+    cell = np.ascontiguousarray(cell, dtype=np.float64)
+    pos = np.ascontiguousarray(np.atleast_2d(positions), dtype=np.float64)
+    force = np.ascontiguousarray(np.atleast_2d(forces), dtype=np.float64)
+    strain = np.ascontiguousarray(rate_of_strain, dtype=np.float64)
+    if cell.shape != (3, 3) or pos.shape[1:] != (3,) or force.shape != pos.shape \
+            or strain.shape != (5,):
+        raise ValueError("particle_motion takes cell (3, 3), positions and forces (N, 3) and "
+                         f"rate_of_strain (5,); got {cell.shape}, {pos.shape}, {force.shape}, "
+                         f"{strain.shape}")
+    return cell, pos, force, strain
+
+
 def _fixed_ewald_arguments(ewald_tol: float) -> tuple:
     """The X-independent trailing arguments of the Ewald kernels (after cell, positions)."""
     from colloidkit_builtin.hydrodynamics.ewald import kernel_arguments
@@ -175,6 +191,17 @@ class FarField(Hydrodynamics):
     def resistance(self, lattice: np.ndarray) -> np.ndarray:
         return self._kernel(np.ascontiguousarray(lattice, dtype=np.float64), *self._fixed)
 
+    def particle_motion(self, cell: np.ndarray, positions: np.ndarray, forces: np.ndarray,
+                        rate_of_strain: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(U', Omega', S) of the mobility problem v = M f: forces F, torques 0 and E_inf known
+        (``particle_kernels.mobility_solve``; velocities relative to the mean suspension
+        velocity, k = 0 omitted). The far-field blocks assume no overlap; nothing checks it."""
+        from colloidkit_builtin.hydrodynamics.particle_kernels import far_field_motion
+
+        return far_field_motion(*motion_inputs(cell, positions, forces, rate_of_strain),
+                                *self._fixed[1:])
+
 
 class Stokesian(Hydrodynamics):
     """Full Stokesian dynamics: R = M^-1 + R2B - R2B_inf (paper eq. 10)."""
@@ -209,3 +236,17 @@ class Stokesian(Hydrodynamics):
     def resistance(self, lattice: np.ndarray) -> np.ndarray:
         return _checked(*self._kernel(np.ascontiguousarray(lattice, dtype=np.float64),
                                       *self._fixed))
+
+    def particle_motion(self, cell: np.ndarray, positions: np.ndarray, forces: np.ndarray,
+                        rate_of_strain: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(U', Omega', S) of the grand resistance R = M^-1 + sum (R2B - R2B_inf): forces F,
+        torques 0 and E_inf known (``particle_kernels.corrected_solve``); OverlapError when two
+        spheres touch or overlap."""
+        from colloidkit_builtin.hydrodynamics.particle_kernels import stokesian_motion
+
+        vel, omega, stresslet, r_min = stokesian_motion(
+            *motion_inputs(cell, positions, forces, rate_of_strain), *self._fixed[1:])
+        if r_min <= 2.0:
+            raise OverlapError(f"spheres overlap: closest centre distance {r_min:.6g} <= 2")
+        return vel, omega, stresslet

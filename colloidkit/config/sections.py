@@ -18,12 +18,14 @@ from pydantic import (
     ConfigDict,
     Field,
     SerializerFunctionWrapHandler,
+    ValidationInfo,
     field_validator,
     model_serializer,
     model_validator,
 )
 
 from colloidkit.geometry import lattice as lat
+from colloidkit.geometry import supercell as sc
 
 if TYPE_CHECKING:
     from colloidkit.core.registry import Registry
@@ -104,6 +106,59 @@ class LatticeConfig(_Section):
         default=0.0, description="kinds fcc111, bcc110: angle (degrees) from a nearest-neighbour "
                                  "row of the layer to the flow direction e1; 0 is fcc1 or bcc, "
                                  "30 is fcc2 (docs/theory.md)")
+    positions: list[list[float]] | None = Field(
+        default=None,
+        description="particles of the cell (from kind or vectors): fractional coordinates in "
+                    "[0, 1), one [f1, f2, f3] each; phi is then N (4 pi/3) / cell volume. "
+                    "Default: one particle at the origin")
+    cells: list[int] = Field(
+        default=[1, 1, 1],
+        description="supercell: n1, n2, n3 copies of the cell along x1, x2, x3 (positive "
+                    f"integers; at most {sc.MAX_PARTICLES} particles in all)")
+
+    @field_validator("cells")
+    @classmethod
+    def _three_counts(cls, v: list[int], info: ValidationInfo) -> list[int]:
+        if len(v) != 3 or min(v) < 1:
+            raise ValueError(f"cells must be three positive integers [n1, n2, n3], got {v}")
+        count = len(info.data.get("positions") or [0]) * math.prod(v)
+        if count > sc.MAX_PARTICLES:
+            raise ValueError(f"cells {v} make {count} particles, more than {sc.MAX_PARTICLES}")
+        return v
+
+    @field_validator("positions")
+    @classmethod
+    def _valid_positions(cls, v: list[list[float]] | None, info: ValidationInfo
+                         ) -> list[list[float]] | None:
+        if v is None:
+            return v
+        if not v or any(len(row) != 3 for row in v):
+            raise ValueError("positions must be a list of 3-vectors [f1, f2, f3] (fractional)")
+        if not all(math.isfinite(c) for row in v for c in row):
+            raise ValueError("positions must be finite")
+        try:
+            cell = cls._cell(info.data, len(v))
+        except (KeyError, lat.LatticeError):
+            return v  # a field the cell needs is invalid: the lattice's own error is reported
+        try:
+            sc.check_positions(cell, np.array(v, dtype=float) @ cell.T)
+        except lat.LatticeError as exc:
+            raise ValueError(str(exc)) from None
+        return v
+
+    @staticmethod
+    def _cell(data: dict[str, Any], count: int) -> np.ndarray:
+        """The cell of the lattice fields ``data``, scaled so that ``count`` spheres fill the
+        volume fraction phi (KeyError when a field it needs is missing)."""
+        phi = None if data.get("phi") is None else data["phi"] / count
+        if data["kind"] == "basis":
+            if data["vectors"] is None:
+                raise KeyError("vectors")
+            x = np.array(data["vectors"], dtype=float).T
+            return x if phi is None else lat.scale_to_phi(x, phi)
+        if phi is None:
+            raise KeyError("phi")
+        return lat.build(data["kind"], phi, data["shear_angle"])
 
     @field_validator("vectors")
     @classmethod
@@ -132,10 +187,16 @@ class LatticeConfig(_Section):
             raise ValueError(f"'shear_angle' is only for kinds {', '.join(lat.ORIENTED_KINDS)}, "
                              f"not {self.kind!r}")
         x = self.initial_basis(perturbed=False)
-        try:
-            lat.check_no_overlap(x)
+        try:  # with positions, their validator checked the overlaps
+            if self.positions is None:
+                lat.check_no_overlap(x)
         except lat.LatticeError as exc:
             raise ValueError(str(exc)) from None
+        if self.particle_count > 1 and self.perturbation > 0.0:
+            try:
+                sc.check_positions(*self.initial_particles())
+            except lat.LatticeError as exc:
+                raise ValueError(f"perturbation {self.perturbation}: {exc}") from None
         return self
 
     @model_serializer(mode="wrap")
@@ -144,19 +205,39 @@ class LatticeConfig(_Section):
         out = handler(self)
         if self.kind not in lat.ORIENTED_KINDS:
             out.pop("shear_angle", None)
+        if self.cells == [1, 1, 1]:  # nor do single cells on the supercell keys
+            out.pop("cells", None)
         return out
+
+    @property
+    def particle_count(self) -> int:
+        """N, the particles of the supercell: len(positions) (1 without) times n1 n2 n3."""
+        return (1 if self.positions is None else len(self.positions)) * math.prod(self.cells)
 
     def initial_basis(self, perturbed: bool = True) -> np.ndarray:
         """The starting lattice X (columns), scaled to phi, kicked when ``perturbed``."""
-        if self.kind == "basis":
-            x = np.array(self.vectors, dtype=float).T
-            if np.linalg.det(x) < 0:
-                raise ValueError("vectors must form a right-handed basis (det > 0)")
-            if self.phi is not None:
-                x = lat.scale_to_phi(x, self.phi)
-        else:
-            x = lat.build(self.kind, self.phi, self.shear_angle)
+        if self.kind == "basis" and np.linalg.det(np.array(self.vectors, dtype=float)) < 0:
+            raise ValueError("vectors must form a right-handed basis (det > 0)")
+        x = self._cell(dict(self), 1 if self.positions is None else len(self.positions))
         return lat.perturb(x, self.perturbation, self.seed) if perturbed else x
+
+    def initial_particles(self, perturbed: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """(supercell X (columns), Cartesian positions (N, 3), units a) after ``cells``.
+
+        One particle (N = 1): ``initial_basis(perturbed)`` and its position. N > 1, when
+        ``perturbed`` and ``perturbation`` > 0: the cell unkicked, every particle displaced by
+        seeded (``seed``) Gaussian vectors, mean removed, scaled to rms length ``perturbation``,
+        then reduced into the supercell."""
+        basis = np.zeros((1, 3)) if self.positions is None else np.array(self.positions)
+        x = self.initial_basis(perturbed=perturbed and self.particle_count == 1)
+        x, r = sc.replicate(x, basis @ x.T, tuple(self.cells))
+        if not perturbed or self.perturbation == 0.0 or len(r) == 1:
+            return x, r
+        kick = np.random.default_rng(self.seed).normal(size=r.shape)
+        kick -= kick.mean(axis=0)
+        kick *= self.perturbation / math.sqrt(np.mean(np.sum(kick * kick, axis=1)))
+        f = sc.fractional(x, r + kick)
+        return x, (f - np.floor(f)) @ x.T
 
 
 class FlowConfig(_Section):

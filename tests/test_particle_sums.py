@@ -186,3 +186,16 @@ def test_coincident_particles_are_refused():
         pot.particle_forces(cell, np.array([[0.5, 0.5, 0.5], [4.5, 0.5, 0.5]]))
     with pytest.raises(ValueError, match=r"\(N, 3\)"):
         pot.particle_forces(cell, np.zeros((0, 3)))
+
+
+@pytest.mark.parametrize("tolerance", [1e-4, 1e-8])
+def test_truncation_error_stays_below_the_tolerance_with_several_particles(tolerance):
+    """The N-particle cutoff (the cell's N = 1 radius at tolerance / N) bounds the relative error
+    of V and |n<xF>|_F, measured against a 1e-15 sum, for a supercell and a random scene."""
+    loose, tight = potential(DebyeHuckel, tolerance), potential(DebyeHuckel, 1e-15)
+    scenes = [replicate(build("fcc2", 0.33), np.zeros((1, 3)), (2, 2, 2)), random_scene(8)]
+    for cell, r in scenes:
+        v, _, s = loose.particle_forces(cell, r)
+        v_ref, _, s_ref = tight.particle_forces(cell, r)
+        assert 0.0 < (v_ref - v) / v_ref < tolerance
+        assert 0.0 < np.linalg.norm(s_ref - s) / np.linalg.norm(s_ref) < tolerance

@@ -33,8 +33,9 @@ N phi_X sum u and N phi_X sum (-u') r (positive terms of a repulsion). Hence the
 (tolerance / N) N-fold targets, i.e. the relative truncation error of V and of |n<xF>|_F stays
 below ``tolerance``, as for N = 1 (for N = 1 the radius is the same). For a supercell this is
 conservative (its self images lie farther than the nearest neighbours): r_cut exceeds the
-primitive cell's by about the growth of the shortest cell vector plus ln(N) / kappa. Each
-force's dropped part is at most 2 vol / (N r_cut) times the dropped part of tr n<xF>.
+primitive cell's by about the growth of the shortest cell vector plus ln(N) / kappa. Forces
+have no sign-definite scale; |dropped part of F_i| <= (2 vol / r_cut) times particle i's share
+of the dropped part of tr n<xF> (its terms with that i), whose bound is 1/N of the trace's.
 """
 
 from __future__ import annotations

@@ -64,13 +64,21 @@ def check_models(config: Config, reg: Registry | None = None) -> None:
 
 
 def static_properties(config: Config, reg: Registry | None = None) -> dict:
-    """phi, G0, V, n<xF>, R_TE (5x5) and the high-frequency viscosity of the initial lattice."""
+    """phi, G0, V, n<xF>, R_TE (5x5), the high-frequency viscosity and the sedimentation drag
+    K = F/(6 pi eta a U) of the initial lattice (``analysis.sedimentation``: equal forces along
+    e1, e2, e3, U relative to zero volume flux; ``drag_coefficient`` their mean, None for a
+    hydrodynamics model without ``particle_motion``)."""
+    from colloidkit.analysis.sedimentation import drag_coefficients
     from colloidkit.engine.runner import averaging_cycle, build_components
 
     potential, hydro, _, _ = build_components(config, reg)
     x = config.lattice.initial_basis(perturbed=False)
     cycle = averaging_cycle(config, lat.lll_reduce(x)[0])
     r5 = hydro.resistance(x)
+    try:
+        drag = drag_coefficients(hydro, x, np.zeros((1, 3))).tolist()
+    except NotImplementedError:
+        drag = None
     hess_eigs = np.linalg.eigvalsh(relaxed_hessian(potential, x))
     return {
         "lattice": config.lattice.kind,
@@ -83,6 +91,8 @@ def static_properties(config: Config, reg: Registry | None = None) -> dict:
         "resistance": r5.tolist(),
         "resistance_basis": RESISTANCE_BASIS_DOC,
         "viscosity_high_frequency": shear_viscosity(r5),
+        "drag_coefficient": None if drag is None else float(np.mean(drag)),
+        "drag_coefficients": drag,
         "strain_period": lat.strain_period(x),
         "averaging_cycle": None if cycle is None else cycle[0],
         "averaging_cycle_exact": None if cycle is None else cycle[1],

@@ -88,3 +88,19 @@ def test_properties_report_the_drag_coefficient(base_config, builtin_registry, k
     expected = 1.0 if kind == "dilute" else 1.0 / (1.0 - HASIMOTO * 0.01 ** (1 / 3) + 0.01)
     assert props["drag_coefficients"] == pytest.approx([expected] * 3, rel=1e-8)
     assert props["drag_coefficient"] == pytest.approx(expected, rel=1e-8)
+
+
+@pytest.mark.parametrize("lattice", [
+    {"kind": "sc", "phi": 0.3, "cells": [2, 2, 2]},
+    {"kind": "basis", "phi": 0.3, "vectors": np.eye(3).tolist(),
+     "positions": [[0.0, 0.0, 0.0], [0.5, 0.5, 0.5]]},
+], ids=["sc 2x2x2", "bcc cube of 2"])
+def test_properties_drag_of_a_configured_supercell_is_the_primitive_cells(
+        base_config, builtin_registry, lattice):
+    base_config["lattice"] = lattice
+    base_config["hydrodynamics"] = {"kind": "far_field"}
+    base_config["constraint"] = {"kind": "free"}  # what several particles per cell run with
+    props = static_properties(parse_config(base_config, builtin_registry), builtin_registry)
+    primitive = lat.build("sc" if lattice["kind"] == "sc" else "bcc", 0.3)
+    k1 = drag_coefficients(FarField(), primitive, ONE)
+    assert props["drag_coefficients"] == pytest.approx(k1.tolist(), rel=1e-8)  # ewald_tol

@@ -65,9 +65,9 @@ def check_models(config: Config, reg: Registry | None = None) -> None:
 
 def static_properties(config: Config, reg: Registry | None = None) -> dict:
     """phi, G0, V, n<xF>, R_TE (5x5), the high-frequency viscosity and the sedimentation drag
-    K = F/(6 pi eta a U) of the initial lattice (``analysis.sedimentation``: equal forces along
-    e1, e2, e3, U relative to zero volume flux; ``drag_coefficient`` their mean, None for a
-    hydrodynamics model without ``particle_motion``)."""
+    K = F/(6 pi eta a U) of the initial lattice (``analysis.sedimentation``: the unkicked
+    supercell and all its particles, equal forces along e1, e2, e3, U relative to zero volume
+    flux; ``drag_coefficient`` their mean, None for a model without ``particle_motion``)."""
     from colloidkit.analysis.sedimentation import drag_coefficients
     from colloidkit.engine.runner import averaging_cycle, build_components
 
@@ -76,7 +76,7 @@ def static_properties(config: Config, reg: Registry | None = None) -> dict:
     cycle = averaging_cycle(config, lat.lll_reduce(x)[0])
     r5 = hydro.resistance(x)
     try:
-        drag = drag_coefficients(hydro, x, np.zeros((1, 3))).tolist()
+        drag = drag_coefficients(hydro, *config.lattice.initial_particles(perturbed=False)).tolist()
     except NotImplementedError:
         drag = None
     hess_eigs = np.linalg.eigvalsh(relaxed_hessian(potential, x))

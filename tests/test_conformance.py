@@ -36,7 +36,7 @@ def test_builtin_potentials_conform(builtin_registry, name, kappa):
 
 def test_every_builtin_potential_is_covered(builtin_registry):
     assert builtin_registry.names("potential") == ["debye_huckel", "derjaguin"]
-    assert set(builtin_registry.names("constraint")) == set(CONSTRAINT_CLAIMS)
+    assert set(builtin_registry.names("constraint")) == {*CONSTRAINT_CLAIMS, "free"}
     assert builtin_registry.names("hydrodynamics") == ["dilute", "far_field", "stokesian"]
 
 
@@ -57,6 +57,10 @@ def test_builtin_constraints_conform_and_set_what_they_claim(builtin_registry, n
                                                              lateral):
     claims = {**CONSTRAINT_CLAIMS[name], (2, 1): (1, 2, lateral)}
     testing.check_constraint(_built(builtin_registry, "constraint", name, sliding=sliding), claims)
+
+
+def test_the_free_constraint_conforms_and_relaxes_nothing(builtin_registry):
+    testing.check_constraint(_built(builtin_registry, "constraint", "free"), {})
 
 
 @pytest.mark.parametrize("hamaker", [0.0, 0.3])

@@ -87,7 +87,11 @@ class OrbitWatch:
         Samples are the block's accepted steps at a level L: every 2^-L-th step for L < 0, and
         each step cut into 2^L parts (states by cubic Hermite interpolation) for L > 0. The
         first level has at least MIN_SAMPLES per cycle; levels double until two in a row agree
-        within MAX_ERROR and the verdict is decisive (or MAX_LEVEL)."""
+        within MAX_ERROR and the verdict is decisive (or MAX_LEVEL). A constraint whose only
+        free motion is the flow itself (``free``: the lattice deforms affinely) has no
+        perturbation to grow: no multipliers, error 0."""
+        if len(self.basis) <= 1:
+            return Multipliers(np.zeros(0), np.zeros((0, 0)), 0.0, cycles)
         lo, hi = bisect_right(self._t, t0), bisect_left(self._t, t1)
         pts_t = [t0, *self._t[lo:hi], t1]
         pts_x = [np.asarray(x0, float), *self._x[lo:hi], np.asarray(x1, float)]

@@ -119,7 +119,33 @@ def parse_config(data: Any, reg: Registry | None = None) -> Config:
                           "initial kick and the noise; with lattice.perturbation and "
                           "lattice.noise both 0 they are identical: set one > 0")
     _check_cycle(lattice, sections["run"])
+    if lattice.particle_count > 1:
+        _check_particles(sections, reg)
     return Config(**sections)
+
+
+def _check_particles(sections: dict[str, Any], reg: Registry) -> None:
+    """Refuse what several particles per cell cannot run with yet, naming the key."""
+    from colloidkit.core.interfaces import Hydrodynamics, Potential
+
+    n = sections["lattice"].particle_count
+    if sections["constraint"].kind != "free":
+        raise ConfigError(f"constraint.kind: {n} particles per cell move on their own, so the "
+                          "cell only follows the imposed shear: use constraint kind 'free' "
+                          "(the other constraints relax a one-particle lattice as a whole)")
+    if sections["flow"].mode != "rate":
+        raise ConfigError("flow.mode: controlled stress with several particles per cell is not "
+                          "available; use mode 'rate'")
+    if sections["lattice"].noise > 0.0:
+        raise ConfigError("lattice.noise: strain noise kicks a one-particle lattice; with "
+                          "several particles per cell use lattice.perturbation")
+    for section, base, method in (("potential", Potential, "particle_forces"),
+                                  ("hydrodynamics", Hydrodynamics, "particle_motion")):
+        kind = sections[section].kind
+        if getattr(reg.get(section, kind), method) is getattr(base, method):
+            raise ConfigError(f"{section}.kind: {kind!r} does not implement {method}, so it "
+                              f"cannot drive {n} particles per cell (lattice.cells, "
+                              "lattice.positions)")
 
 
 #: ``run.period`` must be at least this fraction of the lattice's own averaging cycle (or of one

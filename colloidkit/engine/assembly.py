@@ -10,6 +10,7 @@ from colloidkit.config import build_components as _build
 from colloidkit.core.registry import Registry, registry
 from colloidkit.engine import compilation
 from colloidkit.geometry import lattice as lat
+from colloidkit.model.particle_scene import ParticleScene
 from colloidkit.model.scene import Scene
 
 
@@ -22,9 +23,13 @@ def build_components(config: Config, reg: Registry | None = None):
 
 
 def build_scene(config: Config, reg: Registry | None = None):
-    """The Scene (right-hand side) and the integrator for a config."""
+    """The Scene (right-hand side) and the integrator for a config; a ``ParticleScene`` for
+    several particles per cell."""
     reg = reg or registry()
     potential, hydro, constraint, integrator = build_components(config, reg)
+    if config.lattice.particle_count > 1:
+        return ParticleScene(potential, hydro, float(config.flow.shear_rate),
+                             config.lattice.particle_count), integrator
     control = config.flow.shear_rate if config.flow.mode == "rate" else config.flow.shear_stress
     scene = Scene(potential, hydro, constraint, config.flow.mode, float(control))
     if scene.relaxation_basis is not None:

@@ -27,7 +27,7 @@ class StateRate:
         key = np.asarray(y, dtype=float).tobytes()
         if key == self._last[0]:
             return self._last[1].copy(), self._last[2]
-        inst = self.scene.instant(y[:9].reshape(3, 3))
+        inst = self.scene.state_instant(y)
         dy = inst.state_rate.copy()
         if remember:
             self._last = (key, dy.copy(), inst)
@@ -37,11 +37,12 @@ class StateRate:
         return self.evaluate(y)[0]
 
     def jacobian(self, t: float, y: np.ndarray) -> np.ndarray:
-        """d(dy/dt)/dy by forward differences in the 9 lattice entries only: the quadratures
-        Q never feed back, so their columns are zero (9 evaluations instead of 20)."""
+        """d(dy/dt)/dy by forward differences in the entries the rate depends on (the scene's
+        ``feedback``: the lattice, and any particle positions): the quadratures Q never feed
+        back, so their columns are zero (9 evaluations instead of 20 for one particle)."""
         out = np.zeros((y.size, y.size))
         f0 = self(t, y)
-        for k in range(9):
+        for k in self.scene.feedback():
             h = JAC_STEP * max(abs(y[k]), 1.0)
             yk = y.copy()
             yk[k] += h

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from colloidkit.model.scene import Instant
+from colloidkit.model.particle_scene import positions_of
+from colloidkit.model.scene import NQ, Instant
 
 #: Stored per accepted step in the time series.
 SERIES_FIELDS = ("t", "strain", "X", "S", "shear_rate", "viscosity", "viscosity_hydrodynamic",
@@ -13,7 +14,8 @@ SERIES_FIELDS = ("t", "strain", "X", "S", "shear_rate", "viscosity", "viscosity_
 
 
 class Series:
-    """Rows of ``SERIES_FIELDS``; stresses in units 3 eps psi^2/a^2, viscosities in eta_s."""
+    """Rows of ``SERIES_FIELDS`` (and ``positions`` with several particles per cell); stresses
+    in units 3 eps psi^2/a^2, viscosities in eta_s, positions in a."""
 
     def __init__(self) -> None:
         self.rows: dict[str, list] = {k: [] for k in SERIES_FIELDS}
@@ -23,6 +25,8 @@ class Series:
         r["t"].append(t)
         r["strain"].append(y[9])
         r["X"].append(y[:9].reshape(3, 3).copy())
+        if y.size > 9 + NQ:  # several particles per cell: their Cartesian positions (N, 3)
+            r.setdefault("positions", []).append(positions_of(y).copy())
         s = inst.stress
         rate = inst.shear_rate
         r["S"].append(s)

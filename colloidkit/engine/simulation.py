@@ -30,8 +30,10 @@ from colloidkit.engine.series import Series
 from colloidkit.engine.state import RunState
 from colloidkit.engine.symmetry import SymmetryWatch, watched_entries
 from colloidkit.geometry import lattice as lat
+from colloidkit.geometry.lattice_kernels import closest_distance
 from colloidkit.integrators.base import all_finite
 from colloidkit.integrators.errors import IntegrationError
+from colloidkit.model.particle_scene import ParticleScene, wrapped_into_cell
 from colloidkit.model.scene import NQ, Scene, relaxation_images
 
 #: A failure with spheres closer than this gap (units of a) is reported as driven to contact.
@@ -60,7 +62,8 @@ class RunResult:
 class Simulation:
     """A config's run: scene and integrator built once (or given), monitors asked each step.
 
-    ``lattice0`` overrides the config's initial lattice (continuation from a previous run);
+    ``lattice0`` overrides the config's initial lattice (continuation from a previous run; one
+    particle per cell only);
     ``scene`` and ``integrator`` replace the ones the config builds (``build_scene``).
     ``monitors`` are asked after the built-in and the registered ones. Wall time counts from
     construction, numba compilation apart.
@@ -78,14 +81,23 @@ class Simulation:
             scene = built[0] if scene is None else scene
             integrator = built[1] if integrator is None else integrator
         self.scene, self.integrator = scene, integrator
-        x0 = config.lattice.initial_basis() if lattice0 is None else np.array(lattice0, float)
-        self.x0 = lat.lll_reduce(x0)[0]
-        cycle = averaging_cycle(config, self.x0)
+        self.particles = isinstance(scene, ParticleScene)
+        if self.particles:
+            cell, r = config.lattice.initial_particles()
+            self.x0 = lat.lll_reduce(cell)[0]
+            self.r0 = wrapped_into_cell(self.x0, r).ravel()
+            # the measuring cycle of the unreplicated cell (a strain period depends on shape only)
+            cycle = averaging_cycle(config, lat.lll_reduce(
+                config.lattice.initial_basis(perturbed=False))[0])
+        else:
+            x0 = config.lattice.initial_basis() if lattice0 is None else np.array(lattice0, float)
+            self.x0, self.r0 = lat.lll_reduce(x0)[0], np.zeros(0)
+            cycle = averaging_cycle(config, self.x0)
         if cycle is None:
             raise ConfigError("run.period: this lattice has no layers normal to e2; set run.period")
         self.period, self.period_exact = cycle
         self.rate = StateRate(scene)
-        self.monitors = [*builtin_monitors(), *(cls() for cls in reg.monitors()),
+        self.monitors = [*builtin_monitors(self.particles), *(cls() for cls in reg.monitors()),
                          *(monitors or [])]
         self.series = Series()
         # without output.timeseries only the first and the last (or failing) state are kept
@@ -102,7 +114,8 @@ class Simulation:
             self._loop(state)
         except (IntegrationError, np.linalg.LinAlgError, FloatingPointError) as exc:
             self.series.add(state.t, state.y, state.inst)
-            gap = lat.nearest_neighbour_distance(state.lattice) - 2.0
+            gap = (lat.nearest_neighbour_distance(state.lattice) if state.positions is None
+                   else closest_distance(state.lattice, state.positions)) - 2.0
             cause = (f"; particles driven towards contact (closest gap {gap:.3g} a)"
                      if gap < CONTACT_GAP else "")
             raise RunFailed(
@@ -115,7 +128,7 @@ class Simulation:
 
     def _start(self, progress: Callable[[int, int], None] | None) -> RunState:
         """The initial state, evaluated and shown to every monitor; the first stepper."""
-        y = np.concatenate([self.x0.ravel(), np.zeros(NQ)])
+        y = np.concatenate([self.x0.ravel(), np.zeros(NQ), self.r0])
         try:
             f, inst = self.rate.evaluate(y)
         except (np.linalg.LinAlgError, FloatingPointError) as exc:
@@ -125,8 +138,12 @@ class Simulation:
             raise RunFailed("non-finite rates at the initial lattice", self.series.arrays())
         self.series.add(0.0, y, inst)
         scene = self.scene
-        images = (scene.relaxation_basis if scene.relaxation_basis is not None
-                  else relaxation_images(scene.constraint))
+        if self.particles:  # the cell relaxes nothing
+            images = np.zeros((5, 3, 3))
+        elif scene.relaxation_basis is not None:
+            images = scene.relaxation_basis
+        else:
+            images = relaxation_images(scene.constraint)
         state = RunState(self.config, scene, images, self.period, self.clock,
                          OrbitWatch(scene, images), SymmetryWatch(watched_entries(images)),
                          0.0, y, f, inst, progress)

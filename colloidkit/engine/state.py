@@ -12,7 +12,8 @@ from colloidkit.analysis.steady_state import Boundary, SteadyState
 from colloidkit.config import Config
 from colloidkit.engine.compilation import RunClock
 from colloidkit.engine.symmetry import SymmetryWatch
-from colloidkit.model.scene import Instant, Scene
+from colloidkit.model.particle_scene import positions_of
+from colloidkit.model.scene import NQ, Instant, Scene
 
 
 @dataclass
@@ -20,7 +21,8 @@ class RunState:
     """The run after its latest accepted step (and the step before it, ``*_prev``).
 
     Time t in units eta_s a^2 / 3 eps psi^2; the ODE state y = [X.ravel() (row-major, columns of
-    X the basis vectors), Q (the quadratures; strain y[9])], f = dy/dt at y, ``inst`` the scene's
+    X the basis vectors), Q (the quadratures; strain y[9]), with several particles per cell
+    their positions (``colloidkit.model.particle_scene``)], f = dy/dt at y, ``inst`` the scene's
     Instant at y. ``images`` (5x3x3) are the constraint's relaxations of the E^xF basis tensors.
     """
 
@@ -56,6 +58,11 @@ class RunState:
     def lattice(self) -> np.ndarray:
         """The lattice X (3x3, columns the basis vectors; a view of y)."""
         return self.y[:9].reshape(3, 3)
+
+    @property
+    def positions(self) -> np.ndarray | None:
+        """Particle positions (N, 3) of a run with several particles per cell, else None."""
+        return positions_of(self.y) if self.y.size > 9 + NQ else None
 
     def deformed(self, df: np.ndarray) -> np.ndarray:
         """The ODE state with its lattice deformed, X -> (I + df) X (the integrals unchanged)."""

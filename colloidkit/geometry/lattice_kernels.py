@@ -48,3 +48,44 @@ def cell_volume(x: np.ndarray) -> float:
     return abs(x[0, 0] * (x[1, 1] * x[2, 2] - x[1, 2] * x[2, 1])
                - x[0, 1] * (x[1, 0] * x[2, 2] - x[1, 2] * x[2, 0])
                + x[0, 2] * (x[1, 0] * x[2, 1] - x[1, 1] * x[2, 0]))
+
+
+@numba.njit(cache=True)
+def closest_distance(x: np.ndarray, positions: np.ndarray) -> float:
+    """Smallest centre distance between particles at ``positions`` (N, 3) and their images in
+    the periodic cell X (columns), exact for any basis: the shortest lattice vector for the
+    images of one particle, and for a pair with in-cell offset f (fractional, in [-1/2, 1/2))
+    the images n with |n_k + f_k| <= |X f| |row k of X^-1|, the only ones that can be closer
+    than |X f|."""
+    inv = np.linalg.inv(x)
+    best = shortest_vector_length(x)
+    rows = np.empty(3)
+    for k in range(3):
+        rows[k] = math.sqrt(inv[k, 0] ** 2 + inv[k, 1] ** 2 + inv[k, 2] ** 2)
+    n = positions.shape[0]
+    frac = np.empty(3)
+    for i in range(n):
+        for j in range(i + 1, n):
+            for k in range(3):
+                acc = 0.0
+                for c in range(3):
+                    acc += inv[k, c] * (positions[j, c] - positions[i, c])
+                frac[k] = acc - math.floor(acc + 0.5)
+            reach = 0.0
+            for c in range(3):
+                v = x[c, 0] * frac[0] + x[c, 1] * frac[1] + x[c, 2] * frac[2]
+                reach += v * v
+            reach = math.sqrt(reach) * (1.0 + 1e-12)
+            lo0, hi0 = math.ceil(-frac[0] - reach * rows[0]), math.floor(-frac[0] + reach * rows[0])
+            lo1, hi1 = math.ceil(-frac[1] - reach * rows[1]), math.floor(-frac[1] + reach * rows[1])
+            lo2, hi2 = math.ceil(-frac[2] - reach * rows[2]), math.floor(-frac[2] + reach * rows[2])
+            for n0 in range(int(lo0), int(hi0) + 1):
+                for n1 in range(int(lo1), int(hi1) + 1):
+                    for n2 in range(int(lo2), int(hi2) + 1):
+                        r2 = 0.0
+                        for c in range(3):
+                            v = (x[c, 0] * (frac[0] + n0) + x[c, 1] * (frac[1] + n1)
+                                 + x[c, 2] * (frac[2] + n2))
+                            r2 += v * v
+                        best = min(best, math.sqrt(r2))
+    return best

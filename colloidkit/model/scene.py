@@ -138,6 +138,19 @@ class Scene:
         return Instant(rate, g, stress, hyd, nxf, energy, dissipation + energy_rate,
                        dissipation, energy_rate, dy)
 
+    def feedback(self) -> np.ndarray:
+        """Indices of y that the rate depends on: the lattice (the quadratures never feed
+        back)."""
+        return np.arange(9)
+
+    def state_energy(self, y: np.ndarray) -> float:
+        """V at state y."""
+        return float(self.potential.energy(y[:9].reshape(3, 3)))
+
+    def state_instant(self, y: np.ndarray) -> Instant:
+        """``instant`` of the lattice of state y."""
+        return self.instant(y[:9].reshape(3, 3))
+
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         """dy/dt for y = [X.ravel(), Q]: dX/dt = G X (eq. 7) and dQ/dt = the quadrature rates."""
         return self.instant(y[:9].reshape(3, 3)).state_rate.copy()

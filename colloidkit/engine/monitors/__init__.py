@@ -9,6 +9,7 @@ through, and the basis is reduced last, at the state the step ends with.
 from __future__ import annotations
 
 from colloidkit.core.interfaces import Monitor
+from colloidkit.engine.monitors.blocks import BlockSteady
 from colloidkit.engine.monitors.clock import CycleClock
 from colloidkit.engine.monitors.guard import GeometryGuard
 from colloidkit.engine.monitors.limits import CycleLimit, WallClock
@@ -19,8 +20,13 @@ from colloidkit.engine.monitors.stability import OrbitStability
 from colloidkit.engine.monitors.symmetry import SymmetryMonitor
 
 
-def builtin_monitors() -> list[Monitor]:
-    """Fresh built-in monitors for one run, in the order they are asked."""
+def builtin_monitors(particles: bool = False) -> list[Monitor]:
+    """Fresh built-in monitors for one run, in the order they are asked; with ``particles``
+    (several per cell) the steady test is ``BlockSteady``, and the symmetry, noise and rest
+    monitors of one-particle lattices are left out."""
+    if particles:
+        return [GeometryGuard(), CycleClock(), BlockSteady(), CycleLimit(), WallClock(),
+                BasisReduction()]
     noise = NoiseMonitor()
     return [SymmetryMonitor(), GeometryGuard(), CycleClock(), OrbitStability(noise),
             CycleLimit(), noise, RestCheck(), WallClock(), BasisReduction()]

@@ -43,9 +43,8 @@ class CycleClock(Monitor):
             tb = strain_crossing(run.t_prev, run.y_prev, run.f_prev, run.t, run.y, run.f,
                                  self.next_strain)
             yb = hermite_interpolate(run.t_prev, run.y_prev, run.f_prev, run.t, run.y, run.f, tb)
-            xb = yb[:9].reshape(3, 3).copy()
-            run.boundaries.append(Boundary(tb, yb[9:].copy(), run.scene.potential.energy(xb),
-                                           xb))
+            run.boundaries.append(Boundary(tb, yb[9:].copy(), run.scene.state_energy(yb),
+                                           yb[:9].reshape(3, 3).copy()))
             self.next_strain += run.period
             run.new_cycle = True
         if run.new_cycle and run.progress is not None:

@@ -6,7 +6,11 @@ import numpy as np
 
 from colloidkit.core.interfaces import Monitor
 from colloidkit.engine.state import RunState
-from colloidkit.geometry.lattice_kernels import cell_volume, shortest_vector_length
+from colloidkit.geometry.lattice_kernels import (
+    cell_volume,
+    closest_distance,
+    shortest_vector_length,
+)
 from colloidkit.integrators.errors import IntegrationError
 
 #: Relative change of the cell volume that stops a run, and the one that flags it. Every flow
@@ -17,16 +21,20 @@ VOLUME_DRIFT_TOL = 1e-2
 VOLUME_DRIFT_FLAG = 1e-3
 
 
-def check_geometry(x: np.ndarray, volume0: float, hydrodynamics: str) -> float:
+def check_geometry(x: np.ndarray, volume0: float, hydrodynamics: str,
+                   positions: np.ndarray | None = None) -> float:
     """|relative change of the cell volume|; IntegrationError if it exceeds VOLUME_DRIFT_TOL or
-    two spheres overlap (the hard-sphere model no longer holds; a rate would be reported for a
-    state that cannot exist)."""
+    two spheres (of the lattice, or of the particles at ``positions`` in cell x) overlap (the
+    hard-sphere model no longer holds; a rate would be reported for a state that cannot
+    exist)."""
     drift = cell_volume(x) / volume0 - 1.0
     if not abs(drift) <= VOLUME_DRIFT_TOL:
         raise IntegrationError(
             f"the cell volume changed by {drift:.3g} (every flow here conserves it): "
             "integration error; tighten integrator.rtol and atol")
-    if shortest_vector_length(x) <= 2.0:  # the simulation's message adds the gap
+    closest = (shortest_vector_length(x) if positions is None
+               else closest_distance(x, np.ascontiguousarray(positions)))
+    if closest <= 2.0:  # the simulation's message adds the gap
         raise IntegrationError(
             f"spheres overlap: the constraint drives them together and hydrodynamics "
             f"'{hydrodynamics}' do not keep them apart (lubrication would)")
@@ -45,7 +53,8 @@ class GeometryGuard(Monitor):
 
     def observe(self, run: RunState) -> None:
         self.drift = max(self.drift, check_geometry(run.lattice, self.volume0,
-                                                    run.config.hydrodynamics.kind))
+                                                    run.config.hydrodynamics.kind,
+                                                    run.positions))
 
     def summary(self, run: RunState) -> dict:
         return {"volume_drift": self.drift}

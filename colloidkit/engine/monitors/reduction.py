@@ -8,6 +8,8 @@ import numpy as np
 from colloidkit.core.interfaces import Monitor, Restart
 from colloidkit.engine.state import RunState
 from colloidkit.geometry import lattice as lat
+from colloidkit.model.particle_scene import wrapped_into_cell
+from colloidkit.model.scene import NQ
 
 #: The basis is LLL-reduced again once its summed squared lengths grow by this factor.
 LLL_GROWTH = 1.02
@@ -16,7 +18,8 @@ LLL_GROWTH = 1.02
 class BasisReduction(Monitor):
     """LLL-reduces the basis once its summed squared lengths have grown by LLL_GROWTH since the
     last reduction; when that changes the basis, integration restarts with the last step size
-    (X -> X U, dX/dt -> dX/dt U for the unimodular U)."""
+    (X -> X U, dX/dt -> dX/dt U for the unimodular U; particles are wrapped into the new
+    cell)."""
 
     name = "basis_reduction"
 
@@ -32,6 +35,11 @@ class BasisReduction(Monitor):
             return None
         y = run.y.copy()
         y[:9] = reduced.ravel()
+        if run.positions is not None:
+            # particles move into the new cell by lattice vectors; their imposed-flow velocity
+            # changes by that of the image cell (Lees-Edwards), so the rate is evaluated anew
+            y[9 + NQ:] = wrapped_into_cell(reduced, run.positions).ravel()
+            return Restart(y, resume="restart")
         f = run.f.copy()
         f[:9] = (f[:9].reshape(3, 3) @ u).ravel()
         return Restart(y, rate=f, resume="restart")

@@ -6,6 +6,7 @@ electrostatic rate of strain E^xF (eq. 12) into G:
 - ``base``: G11, G22, G33 = E^xF_11, E^xF_22, E^xF_33 and G32 = E^xF_23 (G23 = 0), eq. 13 literally.
 - ``no_normal``: only G32 = E^xF_23 (layers cannot separate or breathe).
 - ``rotating_layers``: base plus G13 = E^xF_13 and G31 = E^xF_31 (layers rotate about e2).
+- ``free``: nothing (affine cell); the particles of a multi-particle cell move on their own.
 
 Every variant is traceless (E^xF is) and leaves row 2 of G zero except G22, so layers normal to
 e2 stay layers.
@@ -75,3 +76,16 @@ class RotatingLayers(Constraint):
         g[0, 2] = exf[0, 2]
         g[2, 0] = exf[2, 0]
         return g
+
+
+class Free(Constraint):
+    """The cell follows the imposed shear affinely (G = shear_rate e1 e2^T) and relaxes nothing:
+    with several particles per cell (``lattice.cells``, ``lattice.positions``) the particles
+    themselves move, each as its forces and the N-body hydrodynamics make it; with one, the
+    lattice deforms affinely. The other constraints stand in for walls and grain boundaries that
+    let a one-particle lattice relax as a whole; ``free`` leaves that to the particles."""
+
+    name = "free"
+
+    def relaxation(self, exf: np.ndarray) -> np.ndarray:
+        return np.zeros((3, 3))

@@ -1,4 +1,5 @@
-"""Sedimentation drag of a periodic array of spheres (Hasimoto 1959; Sangani & Acrivos 1982).
+"""Sedimentation drag and high-frequency resistance of a periodic array of spheres (Hasimoto
+1959; Sangani & Acrivos 1982), from ``Hydrodynamics.particle_motion``.
 
 Hydrodynamic units of ``Hydrodynamics.particle_motion``: radius a = 1, viscosity eta = 1, so a
 force F [eta a U] and a velocity U give the drag coefficient K = F / (6 pi eta a U), K = 1 for an
@@ -37,4 +38,28 @@ def drag_coefficients(hydrodynamics: Hydrodynamics, cell: np.ndarray, positions:
     return out
 
 
-__all__ = ["drag_coefficients"]
+def high_frequency_resistance(hydrodynamics: Hydrodynamics, cell: np.ndarray,
+                              positions: np.ndarray) -> np.ndarray:
+    """R_TE (5x5) of the fixed array: T = 2 E + (1/vol) sum_i S_i = R_TE E for force- and
+    torque-free particles held where they are (eq. 11; the high-frequency limit, no time for
+    the particles to move relative to the affine flow).
+
+    Column k is 2 e_k + (1/vol) sum_i S_i(E = e_k), the stresslets of ``particle_motion`` with
+    zero forces in the imposed rate of strain e_k (``colloidkit.geometry.tensors.BASIS``),
+    vol = |det cell|. One particle at the origin gives ``hydrodynamics.resistance(cell)`` (to
+    the model's Ewald tolerance); any cell describing the same crystal gives the same matrix.
+    cell: 3x3, columns the lattice vectors [a]; positions: (N, 3) Cartesian [a].
+    """
+    pos = np.atleast_2d(np.asarray(positions, dtype=np.float64))
+    vol = abs(float(np.linalg.det(cell)))
+    zero = np.zeros_like(pos)
+    out = np.empty((5, 5))
+    for k in range(5):
+        strain = np.zeros(5)
+        strain[k] = 1.0
+        stresslets = np.asarray(hydrodynamics.particle_motion(cell, pos, zero, strain)[2])
+        out[:, k] = 2.0 * strain + stresslets.sum(axis=0) / vol
+    return out
+
+
+__all__ = ["drag_coefficients", "high_frequency_resistance"]

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from colloidkit.analysis.statics import HESSIAN_GENERATORS, relaxed_hessian
 from colloidkit.config import Config
+from colloidkit.core.interfaces import Potential
 from colloidkit.core.registry import Registry
 from colloidkit.geometry import lattice as lat
 from colloidkit.model.scene import shear_viscosity
@@ -42,16 +45,25 @@ def _finite(value) -> bool:
 def check_models(config: Config, reg: Registry | None = None) -> None:
     """ModelError naming the model when the potential (energy, stress) or the
     hydrodynamics (resistance) fail, or give NaN or inf, at the initial lattice: what a run
-    would meet at its first step, found before it starts."""
+    would meet at its first step, found before it starts. With several particles per cell
+    (``lattice.particle_count`` > 1) the models are asked what such a run asks them:
+    ``particle_forces`` and ``particle_motion`` (zero forces, zero strain) at the initial
+    particles."""
     from colloidkit.engine.runner import build_components
 
-    x = config.lattice.initial_basis()
     try:
         potential, hydro, _, _ = build_components(config, reg)
     except Exception as exc:  # noqa: BLE001 - a plugin's constructor may raise anything
         raise ModelError(f"a model cannot be built: {type(exc).__name__}: {exc}") from None
-    checks = {"potential": lambda: potential.energy_and_stress(x),
-              "hydrodynamics": lambda: hydro.resistance(x)}
+    if config.lattice.particle_count == 1:
+        x = config.lattice.initial_basis()
+        checks = {"potential": lambda: potential.energy_and_stress(x),
+                  "hydrodynamics": lambda: hydro.resistance(x)}
+    else:
+        cell, r = config.lattice.initial_particles()
+        checks = {"potential": lambda: potential.particle_forces(cell, r),
+                  "hydrodynamics": lambda: hydro.particle_motion(cell, r, np.zeros_like(r),
+                                                                 np.zeros(5))}
     for section, evaluate in checks.items():
         try:
             value = evaluate()
@@ -63,31 +75,155 @@ def check_models(config: Config, reg: Registry | None = None) -> None:
                              "lattice")
 
 
+#: Shear steps (strain) of the finite-difference G0 of a potential that is not a
+#: ``PairPotential``: Richardson-extrapolated central differences of -n<xF>_12 at h and h/2.
+MODULUS_STEP = 1e-3
+
+
+@numba.njit(cache=True)
+def _modulus_sum(pair, x: np.ndarray, positions: np.ndarray, r_cut: float) -> float:
+    """G0 = (4 pi/3)/vol sum_i sum_(j,n) [(u'' - u'/r) (d1 d2)^2 / r^2 + (u'/r) d2^2] over
+    every ordered pair and image d = r_j + X n - r_i, 0 < |d| < r_cut (eq. 18 term by term)."""
+    n = positions.shape[0]
+    inv = np.linalg.inv(x)
+    reach = np.empty(3)
+    for k in range(3):
+        reach[k] = r_cut * math.sqrt(inv[k, 0] ** 2 + inv[k, 1] ** 2 + inv[k, 2] ** 2)
+    f = (inv @ positions.T).T
+    rc2 = r_cut * r_cut
+    total = 0.0
+    for i in range(n):
+        for j in range(i, n):
+            g = f[j] - f[i]
+            g -= np.floor(g + 0.5)
+            acc = 0.0
+            lo = np.ceil(-g - reach)
+            hi = np.floor(-g + reach)
+            for n0 in range(int(lo[0]), int(hi[0]) + 1):
+                for n1 in range(int(lo[1]), int(hi[1]) + 1):
+                    for n2 in range(int(lo[2]), int(hi[2]) + 1):
+                        s0, s1, s2 = g[0] + n0, g[1] + n1, g[2] + n2
+                        d0 = x[0, 0] * s0 + x[0, 1] * s1 + x[0, 2] * s2
+                        d1 = x[1, 0] * s0 + x[1, 1] * s1 + x[1, 2] * s2
+                        d2 = x[2, 0] * s0 + x[2, 1] * s1 + x[2, 2] * s2
+                        r2 = d0 * d0 + d1 * d1 + d2 * d2
+                        if r2 >= rc2 or r2 == 0.0:
+                            continue
+                        _, du, d2u = pair(math.sqrt(r2))
+                        fr = -du / math.sqrt(r2)
+                        p = d0 * d1
+                        acc += (d2u + fr) * p * p / r2 - fr * d1 * d1
+            total += acc if i == j else 2.0 * acc
+    return lat.SPHERE_VOLUME / abs(np.linalg.det(x)) * total
+
+
+def affine_modulus(potential: Potential, cell: np.ndarray, positions: np.ndarray) -> float:
+    """G0 = d^2 V / d gamma^2 at gamma = 0 of N particles at ``positions`` (N, 3) [a] in the
+    periodic ``cell`` (columns) [a], under the affine simple shear (I + gamma e1 e2^T) of cell
+    and positions together (nothing relaxed; units 3 eps psi^2 / a^2).
+
+    A ``PairPotential``: exact, the second derivative of every pair term (eq. 18,
+    CONVENTIONS.md) summed over all ordered pairs and images within the G0 cutoff of the cell
+    at tolerance / N (``lattice_sums.cutoff_radius`` with_modulus, the scheme by which
+    ``particle_sums`` holds V and n<xF> to the tolerance for N particles). For one particle at
+    the origin the terms and the radius are those of ``potential.modulus(cell)`` (they differ
+    by round-off, measured <= 1e-14 relative). Any other potential: G0 = -d n<xF>_12 / d gamma
+    (V' = -n<xF>_12 at every strain, the volume fixed), central differences of
+    ``particle_forces`` at h = ``MODULUS_STEP`` and h/2, Richardson-extrapolated: error
+    O(h^4 V^(6)) plus the stress's truncation error amplified by ~1/h (~1e-7 relative at the
+    default tolerance 1e-10).
+    """
+    from colloidkit.geometry.lattice_sums import PairPotential, cutoff_radius
+
+    x = np.ascontiguousarray(cell, dtype=np.float64)
+    r = np.ascontiguousarray(np.atleast_2d(positions), dtype=np.float64)
+    if isinstance(potential, PairPotential):
+        pair, log_pair, kappa, log_tol, coef, r_min = potential.sum_arguments()
+        r_cut = cutoff_radius(x, True, pair, log_pair, kappa, log_tol - math.log(len(r)),
+                              coef, r_min)
+        return float(_modulus_sum(pair, x, r, r_cut))
+
+    def slope(h: float) -> float:
+        s12 = []
+        for gamma in (h, -h):
+            shear = np.eye(3)
+            shear[0, 1] = gamma
+            s12.append(potential.particle_forces(shear @ x, r @ shear.T)[2][0, 1])
+        return -(s12[0] - s12[1]) / (2.0 * h)
+
+    coarse, fine = slope(MODULUS_STEP), slope(0.5 * MODULUS_STEP)
+    return float(fine + (fine - coarse) / 3.0)
+
+
+def _one_particle_statics(potential, hydro, x: np.ndarray) -> dict:
+    """The N = 1 statics of the lattice X, each from the model's own lattice method."""
+    hess_eigs = np.linalg.eigvalsh(relaxed_hessian(potential, x))
+    return {"phi": lat.volume_fraction(x), "G0": potential.modulus(x),
+            "energy": potential.energy(x), "electrostatic_stress": potential.stress(x).tolist(),
+            "resistance": hydro.resistance(x), "nearest": lat.nearest_neighbour_distance(x),
+            "generators": list(HESSIAN_GENERATORS),
+            "hessian_min": float(hess_eigs[0]), "stable": bool(hess_eigs[0] > 0.0)}
+
+
+def _particle_statics(potential, hydro, cell: np.ndarray, r: np.ndarray) -> dict:
+    """The statics of N > 1 particles in the periodic cell: V, n<xF> from ``particle_forces``,
+    G0 affine (``affine_modulus``), R_TE of the fixed array (``high_frequency_resistance``);
+    no relaxed Hessian (its generators relax the cell of one particle, not N of them)."""
+    from colloidkit.analysis.sedimentation import high_frequency_resistance
+    from colloidkit.geometry.lattice_kernels import closest_distance
+
+    energy, _, stress = potential.particle_forces(cell, r)
+    vol = abs(float(np.linalg.det(cell)))
+    return {"phi": len(r) * lat.SPHERE_VOLUME / vol, "G0": affine_modulus(potential, cell, r),
+            "energy": float(energy), "electrostatic_stress": np.asarray(stress).tolist(),
+            "resistance": high_frequency_resistance(hydro, cell, r),
+            "nearest": float(closest_distance(np.ascontiguousarray(cell, dtype=np.float64),
+                                              np.ascontiguousarray(r, dtype=np.float64))),
+            "generators": None, "hessian_min": None, "stable": None}
+
+
 def static_properties(config: Config, reg: Registry | None = None) -> dict:
     """phi, G0, V, n<xF>, R_TE (5x5), the high-frequency viscosity and the sedimentation drag
     K = F/(6 pi eta a U) of the initial lattice (``analysis.sedimentation``: the unkicked
     supercell and all its particles, equal forces along e1, e2, e3, U relative to zero volume
-    flux; ``drag_coefficient`` their mean, None for a model without ``particle_motion``)."""
+    flux; ``drag_coefficient`` their mean, None for a model without ``particle_motion``).
+
+    ``particles_per_cell`` is N = ``lattice.particle_count``. With one particle every value
+    comes from the models' lattice methods (``modulus``, ``energy``, ``stress``,
+    ``resistance``) on the unkicked basis. With N > 1 they describe the unkicked supercell and
+    its N particles (``lattice.initial_particles(perturbed=False)``): phi = N (4 pi/3)/vol, V
+    and n<xF> from ``particle_forces``, G0 = d^2V/dgamma^2 under affine simple shear of cell
+    and particles together (``affine_modulus``), R_TE from ``particle_motion``
+    (``analysis.sedimentation.high_frequency_resistance``), the nearest-neighbour distance
+    the closest centre distance of any two particles or images; ``relaxed_hessian_*`` and
+    ``mechanically_stable`` are None (the relaxed Hessian relaxes the shape of a one-particle
+    cell, with the particles' own relaxations not in it). ``basis``, ``strain_period`` and
+    ``averaging_cycle`` are those of the unreplicated cell (``initial_basis``), whose cycle
+    runs use at any N.
+    """
     from colloidkit.analysis.sedimentation import drag_coefficients
     from colloidkit.engine.runner import averaging_cycle, build_components
 
     potential, hydro, _, _ = build_components(config, reg)
     x = config.lattice.initial_basis(perturbed=False)
     cycle = averaging_cycle(config, lat.lll_reduce(x)[0])
-    r5 = hydro.resistance(x)
+    n = config.lattice.particle_count
+    particles = config.lattice.initial_particles(perturbed=False)
+    stat = (_one_particle_statics(potential, hydro, x) if n == 1
+            else _particle_statics(potential, hydro, *particles))
+    r5 = stat["resistance"]
     try:
-        drag = drag_coefficients(hydro, *config.lattice.initial_particles(perturbed=False)).tolist()
+        drag = drag_coefficients(hydro, *particles).tolist()
     except NotImplementedError:
         drag = None
-    hess_eigs = np.linalg.eigvalsh(relaxed_hessian(potential, x))
     return {
         "lattice": config.lattice.kind,
-        "phi": lat.volume_fraction(x),
+        "phi": stat["phi"],
         "basis": x.T.tolist(),
         "basis_layout": BASIS_LAYOUT_DOC,
-        "G0": potential.modulus(x),
-        "energy": potential.energy(x),
-        "electrostatic_stress": potential.stress(x).tolist(),
+        "G0": stat["G0"],
+        "energy": stat["energy"],
+        "electrostatic_stress": stat["electrostatic_stress"],
         "resistance": r5.tolist(),
         "resistance_basis": RESISTANCE_BASIS_DOC,
         "viscosity_high_frequency": shear_viscosity(r5),
@@ -96,10 +232,11 @@ def static_properties(config: Config, reg: Registry | None = None) -> dict:
         "strain_period": lat.strain_period(x),
         "averaging_cycle": None if cycle is None else cycle[0],
         "averaging_cycle_exact": None if cycle is None else cycle[1],
-        "nearest_neighbour_distance": lat.nearest_neighbour_distance(x),
-        "relaxed_hessian_generators": list(HESSIAN_GENERATORS),
-        "relaxed_hessian_min_eigenvalue": float(hess_eigs[0]),
-        "mechanically_stable": bool(hess_eigs[0] > 0.0),
+        "nearest_neighbour_distance": stat["nearest"],
+        "relaxed_hessian_generators": stat["generators"],
+        "relaxed_hessian_min_eigenvalue": stat["hessian_min"],
+        "mechanically_stable": stat["stable"],
+        "particles_per_cell": n,
     }
 
 
@@ -169,5 +306,5 @@ def as_dict(result: YieldStress) -> dict:
     return dataclasses.asdict(result)
 
 
-__all__ = ["static_properties", "yield_stress", "YieldStress", "as_dict", "check_models",
-           "ModelError"]
+__all__ = ["static_properties", "affine_modulus", "yield_stress", "YieldStress", "as_dict",
+           "check_models", "ModelError"]

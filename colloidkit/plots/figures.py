@@ -28,6 +28,7 @@ from colloidkit.plots.common import Plot, log_ticks, new_figure, write_plot
 from colloidkit.plots.curves import hydrodynamics_figure, rheology_figure, viscosity_parts_figure
 from colloidkit.plots.energy import energy_figure
 from colloidkit.plots.runs import RunData, load_run, normal_stress_figure, stress_figure
+from colloidkit.plots.structure import structure_figures
 from colloidkit.plots.sweeps import SweepRow, load_sweep
 from colloidkit.plots.symmetry import SYMMETRY_AXES, symmetry_band_figure
 from colloidkit.plots.trajectory import base_layer, trajectory_figure
@@ -47,6 +48,7 @@ def run_figures(run: RunData) -> list[Plot]:
 
             potential = build_components(load_config(run.config_path))[0]
             plots.append(energy_figure(run, layer, potential))
+    plots += structure_figures(run)  # runs with particle positions: scattering, layers, order
     return plots
 
 

@@ -205,19 +205,24 @@ def plot(path: str) -> None:
 
 @cli.command()
 @click.argument("run_dir", metavar="RUN_DIR", type=click.Path(exists=True, file_okay=False))
-@click.option("--block", type=click.IntRange(min=1), default=3, show_default=True,
-              help="n: export an n x n x n block")
+@click.option("--format", "fmt", type=click.Choice(["xyz", "gsd"]), default="xyz",
+              show_default=True, help="extended XYZ, or GSD (HOOMD; needs colloidkit[gsd])")
+@click.option("--block", type=click.IntRange(min=1), default=None,
+              help="n: export an n x n x n block of cells [default: 3 for one particle per "
+                   "cell, 1 (the cell itself) for a run with several]")
 @click.option("--every", type=click.IntRange(min=1), default=10, show_default=True,
               help="keep every k-th stored step")
-def export(run_dir: str, block: int, every: int) -> None:
-    """Export the lattice trajectory as extended XYZ (OVITO, ASE, VMD read it)."""
-    from colloidkit.io.export import export_xyz
+def export(run_dir: str, fmt: str, block: int | None, every: int) -> None:
+    """Export the trajectory as extended XYZ (OVITO, ASE, VMD read it) or GSD: the lattice's
+    block, or the particles of a run with several per cell, wrapped into the cell."""
+    from colloidkit.io.export import MissingDependency, export_gsd, export_xyz
 
     if not (Path(run_dir) / "timeseries.h5").exists():
         _fail(f"{run_dir}: no timeseries.h5 (run with output.timeseries: true)")
+    write = export_gsd if fmt == "gsd" else export_xyz
     try:
-        path = export_xyz(Path(run_dir), block=block, every=every)
-    except (InconsistentRun, OSError) as exc:
+        path = write(Path(run_dir), block=block, every=every)
+    except (InconsistentRun, MissingDependency, OSError) as exc:
         _fail(str(exc))
     click.echo(f"wrote {path}")
 

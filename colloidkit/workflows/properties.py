@@ -127,11 +127,13 @@ def affine_modulus(potential: Potential, cell: np.ndarray, positions: np.ndarray
     at tolerance / N (``lattice_sums.cutoff_radius`` with_modulus, the scheme by which
     ``particle_sums`` holds V and n<xF> to the tolerance for N particles). For one particle at
     the origin the terms and the radius are those of ``potential.modulus(cell)`` (they differ
-    by round-off, measured <= 1e-14 relative). Any other potential: G0 = -d n<xF>_12 / d gamma
+    by round-off, measured <= 7e-15 relative; a 2x2x2 supercell's G0 is the primitive
+    cell's to 2.3e-12). Any other potential: G0 = -d n<xF>_12 / d gamma
     (V' = -n<xF>_12 at every strain, the volume fixed), central differences of
     ``particle_forces`` at h = ``MODULUS_STEP`` and h/2, Richardson-extrapolated: error
-    O(h^4 V^(6)) plus the stress's truncation error amplified by ~1/h (~1e-7 relative at the
-    default tolerance 1e-10).
+    O(h^4 V^(6)) plus the stress's truncation error amplified by ~1/h (bounded by ~1e-7
+    relative at the default tolerance 1e-10, whose true error is far smaller: measured
+    1.8e-12 against the exact sum at fcc2 2x2x2, kappa 2).
     """
     from colloidkit.geometry.lattice_sums import PairPotential, cutoff_radius
 
@@ -265,6 +267,10 @@ def yield_stress(config: Config, rel_tol: float = 2e-3, kick: float = 1e-3,
     """
     from colloidkit.engine.runner import integrate
 
+    if config.lattice.particle_count > 1:
+        raise ValueError(f"the static yield stress is found by controlled-stress runs, which "
+                         f"{config.lattice.particle_count} particles per cell (lattice.cells, "
+                         "lattice.positions) do not have")
     x0 = config.lattice.initial_basis()
     x0[2, 2] += kick
     runs = 0

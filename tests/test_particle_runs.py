@@ -32,7 +32,7 @@ def _largest_departure_from_affine(cfg, result) -> float:
 
 @pytest.mark.parametrize("hydrodynamics", ["dilute", "far_field"])
 def test_a_perfect_supercell_moves_affinely_with_the_stress_of_one_particle(hydrodynamics):
-    """At rate 1 the affine path of fcc2 is kept to round-off over four cycles; the averages
+    """At rate 1 the affine path of fcc2 is kept to round-off over the run; the averages
     of 8 particles in a 2x2x2 cell equal those of the lattice sheared affinely (N = 1, free)
     to the integration error: at rtol 1e-6 they differ by up to 1.8e-6 (N1), at rtol 1e-9 by
     up to 5.5e-9."""
@@ -66,7 +66,28 @@ def test_the_affine_path_of_fcc2_is_left_at_low_rate_and_the_energy_balance_clos
     assert _largest_departure_from_affine(cfg, result) > 1e-2
     s = result.summary
     assert s["energy_balance_error"] < 1e-4
-    assert s["dissipation_rate"] > 0.0 and s["orbit_stable"] is None
+    assert s["dissipation_rate"] > 0.0 and s["steady"] is False
+
+
+def test_an_affine_orbit_that_a_kick_grows_on_is_left_not_averaged():
+    """Dilute, 2x2x2, rate 0.08: the affine path closes exactly, so the block test passes on
+    it; the kick of run.symmetry_breaking grows (x3.5 in two cycles) and the run goes on."""
+    _, result = _run("lattice.cells=[2,2,2]", "flow.shear_rate=0.08", "run.max_cycles=8")
+    s = result.summary
+    assert s["orbit_escapes"] and s["orbit_escapes"][0]["reason"] == "kick_growth"
+    assert s["orbit_escapes"][0]["growth"] > 2.0
+    assert s["orbit_stable"] is False and s["steady"] is False
+
+
+def test_a_stable_orbit_survives_the_kick_and_keeps_the_average_before_it():
+    """Dilute, 2x2x2, rate 0.2: the kicked configuration comes back (growth per cycle < 0);
+    the average is the affine one of one particle per cell."""
+    _, one = _run("flow.shear_rate=0.2", "run.max_cycles=8")
+    _, result = _run("lattice.cells=[2,2,2]", "flow.shear_rate=0.2", "run.max_cycles=8")
+    s = result.summary
+    assert s["steady"] and s["orbit_stable"] and not s["orbit_escapes"]
+    assert s["orbit_growth_per_cycle"] < 0.0
+    assert s["shear_stress"] == pytest.approx(one.summary["shear_stress"], rel=1e-6)
 
 
 @pytest.mark.parametrize("override, key", [

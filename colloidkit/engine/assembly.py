@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from colloidkit.analysis.configuration import lattice_return
 from colloidkit.config import Config
 from colloidkit.config import build_components as _build
 from colloidkit.core.registry import Registry, registry
@@ -45,3 +46,18 @@ def averaging_cycle(config: Config, reduced: np.ndarray) -> tuple[float, bool] |
     if config.run.period:
         return config.run.period, True
     return lat.averaging_period(reduced)
+
+
+def particle_cycle(config: Config, cell: np.ndarray) -> tuple[float, bool] | None:
+    """The averaging cycle of a run with several particles per cell: ``run.period`` if set,
+    else the unreplicated cell's own cycle (a strain period depends on the cell's shape only)
+    times the smallest number of them after which the supercell ``cell`` is the same lattice
+    again, so that the configurations at cycle boundaries can be compared; that cycle, not
+    exact, when no multiple up to 8 returns it."""
+    if config.run.period:
+        return config.run.period, True
+    own = lat.averaging_period(lat.lll_reduce(config.lattice.initial_basis(perturbed=False))[0])
+    if own is None:
+        return None
+    k = lattice_return(cell, own[0])
+    return (own[0], False) if k is None else (k * own[0], own[1])

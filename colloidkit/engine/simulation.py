@@ -22,7 +22,7 @@ from colloidkit.config import Config, ConfigError
 from colloidkit.core.interfaces import Integrator, Monitor, Restart, Stepper, Stop
 from colloidkit.core.registry import Registry, registry
 from colloidkit.engine import summary as keys
-from colloidkit.engine.assembly import averaging_cycle, build_scene
+from colloidkit.engine.assembly import averaging_cycle, build_scene, particle_cycle
 from colloidkit.engine.compilation import RunClock
 from colloidkit.engine.monitors import builtin_monitors
 from colloidkit.engine.rate import StateRate
@@ -86,9 +86,7 @@ class Simulation:
             cell, r = config.lattice.initial_particles()
             self.x0 = lat.lll_reduce(cell)[0]
             self.r0 = wrapped_into_cell(self.x0, r).ravel()
-            # the measuring cycle of the unreplicated cell (a strain period depends on shape only)
-            cycle = averaging_cycle(config, lat.lll_reduce(
-                config.lattice.initial_basis(perturbed=False))[0])
+            cycle = particle_cycle(config, self.x0)
         else:
             x0 = config.lattice.initial_basis() if lattice0 is None else np.array(lattice0, float)
             self.x0, self.r0 = lat.lll_reduce(x0)[0], np.zeros(0)

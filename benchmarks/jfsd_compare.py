@@ -29,6 +29,40 @@ and the isolated-sphere mobility is 1 (jfsd's m_self -> 1/a as xi -> 0), i.e. vi
 1/(6 pi); colloidkit has viscosity 1. So U_ck = U_jfsd / (6 pi) under forces, U_ck = U_jfsd under
 shear; S_ck = S_jfsd under forces, S_ck = 6 pi S_jfsd under shear. jfsd's stresslet 5-vector is
 (Sxx, Sxy, Sxz, Syz, Syy); colloidkit's is on the orthonormal BASIS, converted to 3x3 here.
+
+What jfsd is (from its sources, 0.2.2): Fiore & Swan's fast SD: the far-field grand mobility
+(F, T, S; RPY level with the stresslet) applied matrix-free, wave space by spectral Ewald
+(Lindbo & Tornberg Gaussian spreading on an FFT grid), real space minimum image only (it refuses
+r_cut = sqrt(-ln tol)/xi > L/2, so small boxes need a large xi), lubrication from tabulated
+two-sphere resistance functions for r < 3.99 a, solved by GMRES (tol 1e-5, restart 25) with a
+sparse near-field preconditioner (CG, tol 1e-3); float32 unless jax_enable_x64; Brownian motion
+optional (here T = 0). What it does not do, that colloidkit needs: no screened-Coulomb /
+electrostatic lattice sums (pair forces are a high-exponent LJ, Asakura-Oosawa and a hard-sphere
+step, all short-ranged with a cutoff); no controlled stress (shear rate only, steady or
+oscillatory); no general triclinic cell (an orthorhombic box with a Lees-Edwards xy tilt only);
+no N = 1 hydrodynamics in open boundaries; its resistance tables ship only in the sdist and are
+read from ./files relative to the working directory.
+
+Measured (2-core shared container, a background job on both cores; jfsd 0.2.2 with jax/jaxlib
+0.4.18, xi 1.1, tol 1e-6; colloidkit ewald_tol 1e-8, lubrication cutoff 4):
+
+* RPY (jfsd flag 1) vs colloidkit M_UF F: scale 18.8485 (6 pi = 18.8496), max deviation
+  4.5e-4 of max |U|; 1.8e-4 at jfsd tol 1e-8, xi 1.2, float64: jfsd's Ewald error, colloidkit's
+  is below 1e-8 (Hasimoto to round-off). float32 vs float64 changes nothing at this level.
+* SD, forces: U scale 19.09-19.11 (1.3 % above 6 pi), deviation 3e-3; S scale 1.0075, 0.9-1.7e-2;
+  Omega scale -21.3 (sign flipped, 13 % larger), deviation 3-5e-2.
+* SD, shear: perturbed U scale 1.02, 7-9e-3; S scale 0.0529 (1/(6 pi) = 0.0531), 1.5e-4
+  (perfect) / 0.9-1.2e-3 (perturbed); the perfect crystal has U = Omega = 0 by symmetry in
+  colloidkit, jfsd gives max 1.4e-4 / 1.0e-4.
+* A pair at 5 a pushed by +-x: periodic L = 40, jfsd U_1x 0.84566 = colloidkit 0.84566, but
+  Omega_z -0.03290 against colloidkit +0.02978; in open boundaries jfsd gives +0.0300 (the rotlet
+  sign). jfsd's periodic rotation-force coupling has the wrong sign (and its magnitude is off);
+  through the torque-free constraint that also moves its SD velocities, which may be most of the
+  1.3 % scale difference above.
+* Cost per step at N = 32 on CPU (one XLA thread requested): jfsd SD 0.8-1.6 s/step with forces
+  only, 2-4 s/step with shear (the box tilt rebuilds grid and closures every step); RPY
+  0.14-0.25 s/step; colloidkit particle_motion 20-28 ms (far_field, stokesian). jfsd is built for
+  GPUs and N >> 1000; at N = 32 on one core it is 30-200x slower than the dense path.
 """
 
 from __future__ import annotations
@@ -44,6 +78,7 @@ import numpy as np
 PHI = 0.33
 FCC = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]])
 SIXPI = 6.0 * math.pi
+PAIR_BOX = 40.0
 
 
 def configurations(m: int = 2, rms: float = 0.1, seed: int = 7) -> tuple[float, dict]:
@@ -104,6 +139,11 @@ def reference(out: str) -> None:
         mob = grand_mobility(cell, pos, 1e-8)
         uidx = np.array([11 * a + k for a in range(n) for k in range(3)])
         data[f"{name}_muf_F_U"] = (mob[np.ix_(uidx, uidx)] @ forces.ravel()).reshape(n, 3)
+    # a pair in a large periodic box (sign check of the rotational coupling), jfsd units
+    pair = np.array([[0.0, 0.0, 0.0], [0.0, 5.0, 0.0]])
+    push = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+    u, om, _ = models["stokesian"].particle_motion(PAIR_BOX * np.eye(3), pair, push, np.zeros(5))
+    data["pair_U"], data["pair_Omega"] = SIXPI * u, SIXPI * om
     np.savez(out, **data)
     print(f"wrote {out}: N = {n}, L = {side:.4f} a, phi = {PHI}; colloidkit ms per "
           "particle_motion (forces + shear, one thread): " + ", ".join(
@@ -154,25 +194,30 @@ def fitted(ref: np.ndarray, got: np.ndarray) -> str:
     return f"c {c:8.4f} err {np.max(np.abs(got - c * ref)) / np.max(np.abs(c * ref)):.2e}"
 
 
-def pair_sign_check(xi: float, tol: float) -> str:
-    """Omega of sphere 2 at (0, 5, 0) when sphere 1 at the origin is pushed along x, open
-    boundaries, jfsd SD: the rotlet gives Omega_2 = +z F / (8 pi mu r^2) = +0.03 in jfsd units
-    (mu = 1/(6 pi)), as colloidkit's pair_mobility has it (+z/(8 pi 25) at mu = 1)."""
+def pair_sign_check(ref: dict, tol: float) -> None:
+    """Spheres at 0 and (0, 5, 0), pushed by +-x: Omega in open boundaries (jfsd) and in a periodic
+    cube of side 40 (jfsd and colloidkit, in jfsd's units). The rotlet gives Omega_2 = +z
+    F / (8 pi mu r^2) = +0.03 (mu = 1/(6 pi)) for the push on sphere 1 alone."""
     from jfsd import main as jmain
 
     pos = np.array([[0.0, 0.0, 0.0], [0.0, 5.0, 0.0]])
-    args = dict(
-        num_steps=1, writing_period=1, time_step=1e-6, lx=50.0, ly=50.0, lz=50.0,
-        num_particles=2, max_strain=0.5, temperature=0.0, particle_radius=1.0, ewald_xi=xi,
-        error_tolerance=tol, interaction_strength=0.0, buoyancy_flag=0, interaction_cutoff=0.0,
-        positions=pos, seed_rfd=0, seed_ffwave=0, seed_ffreal=0, seed_nf=0, shear_rate_0=0.0,
-        shear_frequency=0.0, output=None, store_stresslet=0, store_velocity=1,
-        store_orientation=0, constant_applied_forces=np.array([[1.0, 0, 0], [0, 0, 0]]),
-        constant_applied_torques=np.array([0]), hydrodynamic_interaction_flag=2,
-        boundary_flag=1, thermal_test_flag=0, friction_coefficient=0.0, friction_range=0.0)
-    vel = np.asarray(jmain.main(**args)[2][0])
-    return (f"open-boundary pair, F_x on 1, 2 at +5y: jfsd Omega_2 = {vel[1, 3:]} "
-            f"(rotlet: +z {6 * math.pi / (8 * math.pi * 25):.4f})")
+    for boundary, label in ((1, "open"), (0, f"periodic L={PAIR_BOX:g}")):
+        args = dict(
+            num_steps=1, writing_period=1, time_step=1e-6, lx=PAIR_BOX, ly=PAIR_BOX,
+            lz=PAIR_BOX, num_particles=2, max_strain=0.5, temperature=0.0, particle_radius=1.0,
+            ewald_xi=0.5, error_tolerance=tol, interaction_strength=0.0, buoyancy_flag=0,
+            interaction_cutoff=0.0, positions=pos, seed_rfd=0, seed_ffwave=0, seed_ffreal=0,
+            seed_nf=0, shear_rate_0=0.0, shear_frequency=0.0, output=None, store_stresslet=0,
+            store_velocity=1, store_orientation=0,
+            constant_applied_forces=np.array([[1.0, 0, 0], [-1.0, 0, 0]]),
+            constant_applied_torques=np.array([0]), hydrodynamic_interaction_flag=2,
+            boundary_flag=boundary, thermal_test_flag=0, friction_coefficient=0.0,
+            friction_range=0.0)
+        vel = np.asarray(jmain.main(**args)[2][0])
+        print(f"  pair, {label:14s}: jfsd U_1x {vel[0, 0]:.5f}  Omega_1z {vel[0, 5]:+.5f}  "
+              f"Omega_2z {vel[1, 5]:+.5f}")
+    print(f"  pair, periodic, colloidkit:  U_1x {ref['pair_U'][0, 0]:.5f}  Omega_1z "
+          f"{ref['pair_Omega'][0, 2]:+.5f}  Omega_2z {ref['pair_Omega'][1, 2]:+.5f}")
 
 
 def compare(ref_path: str, files: str, xi: float, tol: float, x64: bool) -> None:
@@ -210,7 +255,7 @@ def compare(ref_path: str, files: str, xi: float, tol: float, x64: bool) -> None
                     if s5 is not None:
                         line += " | S " + fitted(ref[f"{name}_{model}_{case}_S"], jfsd_to_3x3(s5))
                 print(line)
-    print(pair_sign_check(xi, tol))
+    pair_sign_check(ref, tol)
     # cost per step: the difference of 1 + k and 1 steps (jfsd jit-compiles inside main on
     # every call; the difference removes the compile and set-up)
     print("cost per step, ms (jfsd: (t(1 + k steps) - t(1 step)) / k, k = 10; the first call "
@@ -219,10 +264,11 @@ def compare(ref_path: str, files: str, xi: float, tol: float, x64: bool) -> None
     for flag, label in ((2, "SD"), (1, "RPY")):
         for rate, what in ((0.0, "forces"), (1.0, "forces + shear")):
             k = 10
+            run_jfsd(pos, side, flag, forces, rate, xi, tol, 1)  # compile this variant
             t1 = run_jfsd(pos, side, flag, forces, rate, xi, tol, 1)[2]
             tk = run_jfsd(pos, side, flag, forces, rate, xi, tol, 1 + k)[2]
-            print(f"  jfsd {label} {what:14s}: {(tk - t1) / k * 1e3:8.1f} ms/step (1-step call "
-                  f"{t1:.1f} s)")
+            print(f"  jfsd {label} {what:14s}: {(tk - t1) / k * 1e3:8.1f} ms/step (a 1-step "
+                  f"call {t1:.1f} s)")
     for key in sorted(k for k in ref if k.endswith("_ms")):
         print(f"  colloidkit {key[:-3]}: {float(ref[key]):8.2f} ms/particle_motion")
 

@@ -17,6 +17,30 @@ set before numpy/numba load. Each number is the median of repeated calls (at lea
 ``--seconds`` each) after a warm-up call (numba compilation / cache load excluded).
 
     python benchmarks/bench_particle_scaling.py [--seconds 0.5] [--json out.json]
+
+Measured (2-core shared container; a background job kept both cores busy through both runs, so
+absolute times moved by up to 1.5x between runs and a part can read above its whole; the
+numbers are of the second run, the first in brackets):
+
+* baseline Scene.instant (N = 1): dilute 0.028, far_field 0.050, stokesian 0.096 (0.058) ms.
+* full SD (stokesian) per evaluation: N = 4 0.76, N = 32 27.4 (40.8), N = 108 321 (506) ms, i.e.
+  290x (710x) and 3400x (8800x) the baseline; far_field 18.2 (33.7) and 222 (397) ms; dilute
+  2.0 and 12.6 ms (the force sum alone).
+* exponents over N = 4..108: total 1.8-2.0 (SD, far field), 1.06 (dilute); Ewald 2.07-2.16;
+  solve 2.0-2.4 (its N^3 not yet dominant at 108); forces 1.3-1.5; lubrication 1.2.
+* target SD at N = 32 <= 20 ms: NOT met (27-41 ms). Shares at N = 32: Ewald mobility 72-77 %
+  (of it the real-space pair sum 75-85 %), solve 7-8 %, forces 6 %, lubrication 1-2 %.
+* the splitting: at N > 1 the default xi = sqrt(pi)/V^(1/3) (tuned on N = 1) puts too much work
+  in real space (125 images per pair at s_r(1e-8) = 5.4, against 77 half-space wave vectors);
+  xi = 1.2-1.4 x default cut real + reciprocal by 13-45 % at N = 32 and 36 % at N = 108.
+* PME: at the default xi both sums cost a constant per pair (images and wave vectors per pair do
+  not grow with N), the same O(N^2) as the dense matrix they fill; a mesh can only make the
+  reciprocal part of a matvec cheaper, and 11N matvecs (one per column) cost 100-500x the
+  direct fill here, so inside the dense route PME never pays. Matrix-free (PME + Krylov, as
+  jfsd) against dense Ewald + dense solve: modelled crossover N* ~ 100-300 with optimistic
+  constants (20 iterations, 8^3 spreading, 1 GFLOP/s); jfsd's measured CPU cost at N = 32 is
+  ~10x that model (benchmarks/jfsd_compare.py), which moves N* to ~500-1000. At N <= 108 the
+  direct k-space sum is 15-25 % of the Ewald time and not the thing to replace.
 """
 
 from __future__ import annotations
@@ -249,12 +273,15 @@ def main() -> None:
           "one thread; ms per RHS evaluation (median)")
     print("baseline: one-particle Scene.instant, N = 1: "
           + ", ".join(f"{k} {v:.4f} ms" for k, v in base.items()))
-    print("model     |   N | cells   |    total | ratio/base |   forces |    ewald |"
+    print("model     |   N | cells   |    total | ratio/base |   forces |   motion |    ewald |"
           "      lub |    solve |    other")
+    print("  (motion = the whole particle_motion call, = ewald + lub + solve + its wrapper; "
+          "other = total - forces - ewald - lub - solve: state_instant's own work)")
     for r in rows:
         ratio = r["total"] / base[r["model"]]
         print(f"{r['model']:9s} | {r['N']:3d} | {''.join(map(str, r['cells'])):7s} | "
-              f"{r['total']:8.3f} | {ratio:10.1f} | {r['forces']:8.3f} | {r['ewald']:8.3f} | "
+              f"{r['total']:8.3f} | {ratio:10.1f} | {r['forces']:8.3f} | {r['hydro']:8.3f} | "
+              f"{r['ewald']:8.3f} | "
               f"{r['lubrication']:8.3f} | {r['solve']:8.3f} | {r['other']:8.3f}")
     print("fitted exponent of t ~ N^p, log-log least squares over N >= 4:")
     fits = {}
@@ -281,14 +308,15 @@ def main() -> None:
               f"{p['xi']:8.4f} | {p['rc']:6.2f} | {p.get('images_per_pair', 0):11.1f} | "
               f"{p.get('half_k_vectors', 0):11.1f}")
     # the splitting: result independent of xi, work moves between the two sums
-    scene, y, cell, pos = particle_state(32, "far_field")
-    print("xi scan at N = 32 (ms: real, recip, sum):")
+    print("xi scan (ewald_tol 1e-8; ms of the real and reciprocal pair sums and their sum):")
     scan = []
-    for f in (0.7, 1.0, 1.4, 2.0):
-        p = ewald_pieces(cell, pos, ewald.DEFAULT_TOL, args.seconds, f)
-        scan.append({"xi_factor": f, **p})
-        print(f"  xi = {f:.1f} sqrt(pi)/V^(1/3): {p['real']:7.3f} {p['recip']:7.3f} "
-              f"{p['real'] + p['recip']:7.3f}")
+    for n in (32, 108):
+        _, _, cell, pos = particle_state(n, "far_field")
+        for f in (0.7, 1.0, 1.2, 1.4, 1.6, 2.0):
+            p = ewald_pieces(cell, pos, ewald.DEFAULT_TOL, args.seconds, f)
+            scan.append({"N": n, "xi_factor": f, **p})
+            print(f"  N = {n:3d}, xi = {f:.1f} sqrt(pi)/V^(1/3): real {p['real']:8.3f}  recip "
+                  f"{p['recip']:8.3f}  sum {p['real'] + p['recip']:8.3f}")
     est = pme_estimate(rows, args.seconds)
     print("PME / matrix-free estimate (basis: pme_estimate docstring):")
     print(f"  direct k-space sum {est['c_recip_per_pair_us']:.2f} us/pair, real-space "

@@ -148,6 +148,9 @@ def properties(config_path: str, overrides: tuple[str, ...], with_yield: bool, r
     from colloidkit.workflows.properties import static_properties, yield_stress
 
     config = _load(config_path, overrides, check_models=True)
+    if with_yield and config.lattice.particle_count > 1:
+        _fail("--yield-stress: the static yield stress is found by controlled-stress runs, "
+              "which several particles per cell (lattice.cells, lattice.positions) do not have")
     t0 = time.perf_counter()
     props = static_properties(config)
     if with_yield:

@@ -135,3 +135,11 @@ def test_properties_command_reports_the_particles_of_a_supercell():
     assert many["viscosity_high_frequency"] == pytest.approx(one["viscosity_high_frequency"],
                                                              rel=1e-14)
     assert many["basis"] == one["basis"] and many["averaging_cycle"] == one["averaging_cycle"]
+
+
+def test_yield_stress_of_a_supercell_is_refused_with_a_message():
+    config = str(ROOT / "configs" / "fcc2_dilute.yaml")
+    result = CliRunner().invoke(cli, ["properties", config, "--yield-stress", "--set",
+                                      "lattice.cells=[1,1,2]", "--set", "constraint.kind=free"])
+    assert result.exit_code == 2
+    assert "--yield-stress" in result.output and "lattice.cells" in result.output

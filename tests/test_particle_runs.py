@@ -101,3 +101,15 @@ def test_what_several_particles_cannot_run_with_is_refused_by_name(override, key
         over.insert(0, "constraint.kind=free")
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         load_config("configs/fcc2_dilute.yaml", over)
+
+
+def test_the_one_particle_hessian_is_not_claimed_for_several_particles():
+    """The initial-stability keys are of a one-particle lattice's relaxed Hessian; for several
+    particles per cell they are None, not the primitive cell's."""
+    from colloidkit.engine.runner import run
+
+    cfg = load_config("configs/fcc2_dilute.yaml", ["constraint.kind=free", "lattice.cells=[1,1,2]",
+                                                   "flow.shear_rate=1", "run.max_cycles=2"])
+    summary = run(cfg).summary
+    assert summary["initial_lattice_stable"] is None
+    assert summary["relaxed_hessian_min_eigenvalue"] is None

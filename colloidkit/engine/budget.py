@@ -58,9 +58,13 @@ def add_error_budget(config: Config, result: RunResult, lattice0: np.ndarray | N
 def check_initial_stability(config: Config, summary: dict, reg: Registry | None) -> None:
     """Record the lowest relaxed-Hessian eigenvalue of the unkicked initial lattice and flag a
     mechanically unstable one (CONVENTIONS.md: bcc at phi = 0.33 for kappa >~ 3.3): its flow
-    describes a crystal that would not survive at rest."""
+    describes a crystal that would not survive at rest. With several particles per cell the
+    Hessian over their displacements is not computed: both keys are None."""
     from colloidkit.analysis.statics import relaxed_hessian
 
+    if config.lattice.particle_count > 1:
+        summary["relaxed_hessian_min_eigenvalue"] = summary["initial_lattice_stable"] = None
+        return
     potential = build_components(config, reg)[0]
     lowest = float(np.linalg.eigvalsh(
         relaxed_hessian(potential, config.lattice.initial_basis(perturbed=False)))[0])

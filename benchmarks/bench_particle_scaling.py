@@ -30,6 +30,9 @@ numbers are of the second run, the first in brackets):
   solve 2.0-2.4 (its N^3 not yet dominant at 108); forces 1.3-1.5; lubrication 1.2.
 * target SD at N = 32 <= 20 ms: NOT met (27-41 ms). Shares at N = 32: Ewald mobility 72-77 %
   (of it the real-space pair sum 75-85 %), solve 7-8 %, forces 6 %, lubrication 1-2 %.
+* (these runs used the N = 1 splitting for every N; several particles per cell now use
+  ewald.XI_FACTOR_MANY = 1.2, measured on quiet cores: full SD at N = 32 17.1-17.4 ms against
+  21.4-22.4 ms, docs/many_particles.md)
 * the splitting: at N > 1 the default xi = sqrt(pi)/V^(1/3) (tuned on N = 1) puts too much work
   in real space (125 images per pair at s_r(1e-8) = 5.4, against 77 half-space wave vectors);
   xi = 1.2-1.4 x default cut real + reciprocal by 13-45 % at N = 32 and 36 % at N = 108.

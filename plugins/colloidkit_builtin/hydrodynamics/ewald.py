@@ -49,8 +49,17 @@ SINGLE_DIAG = np.array(
 )
 _BASIS = np.ascontiguousarray(BASIS, dtype=np.float64)
 _BSYM = _k.sym_weights(_BASIS)
-#: balance real/reciprocal work: xi = XI_FACTOR * sqrt(pi) / V^(1/3)
+#: balance real/reciprocal work: xi = XI_FACTOR * sqrt(pi) / V^(1/3) for one particle per cell;
+#: with several, the real-space pair kernel dominates and XI_FACTOR_MANY moves work to k-space
+#: (fcc2 supercells at tol 1e-8, one core: Ewald time -38%, -36%, -32% at N = 4, 32, 108
+#: against XI_FACTOR; the mobility moves by ~1e-10 relative, within tol)
 XI_FACTOR = 1.0
+XI_FACTOR_MANY = 1.2
+
+
+def xi_factor(particles: int) -> float:
+    """XI_FACTOR for one particle per cell, XI_FACTOR_MANY for several."""
+    return XI_FACTOR if particles == 1 else XI_FACTOR_MANY
 
 
 @dataclass(frozen=True)
@@ -98,11 +107,12 @@ def _cutoff_scales(tol: float) -> tuple[float, float]:
 
 
 def ewald_parameters(
-    cell: np.ndarray, tol: float = DEFAULT_TOL, xi: float | None = None
+    cell: np.ndarray, tol: float = DEFAULT_TOL, xi: float | None = None, particles: int = 1
 ) -> EwaldParameters:
     """Splitting and cutoffs for a requested relative accuracy ``tol`` of the mobility entries.
 
-    xi defaults to sqrt(pi)/V^(1/3) (balances the real and reciprocal image counts); the real-space
+    xi defaults to sqrt(pi)/V^(1/3) (balances the real and reciprocal image counts), times
+    XI_FACTOR_MANY for several ``particles`` per cell; the real-space
     terms decay as (xi r)^p exp(-(xi r)^2) and the reciprocal ones as x^p exp(-x), x = k^2/4xi^2,
     so r_cut = s_r/xi and k_cut = 2 xi s_k with s(tol) from a measured table (docs/ewald.md).
     Any triclinic cell is accepted; images are bounded using the rows of cell^-1.
@@ -110,7 +120,7 @@ def ewald_parameters(
     cell = np.asarray(cell, dtype=float)
     vol = abs(np.linalg.det(cell))
     if xi is None:
-        xi = XI_FACTOR * math.sqrt(math.pi) / vol ** (1.0 / 3.0)
+        xi = xi_factor(particles) * math.sqrt(math.pi) / vol ** (1.0 / 3.0)
     s_r, s_k = _cutoff_scales(tol)
     return EwaldParameters(
         xi=float(xi), r_cut=float(s_r / xi), k_cut=float(2.0 * xi * s_k), tol=float(tol)
@@ -137,7 +147,7 @@ def _prepare(cell, positions, tol, xi):
     pos = np.ascontiguousarray(np.atleast_2d(positions), dtype=np.float64)
     if cell.shape != (3, 3) or pos.shape[1] != 3:
         raise ValueError("cell must be 3x3 (columns = lattice vectors), positions (N, 3)")
-    par = ewald_parameters(cell, tol, xi)
+    par = ewald_parameters(cell, tol, xi, len(pos))
     diag = SINGLE_DIAG + ewald_self_correction(par.xi)
     return cell, pos, par, diag
 
@@ -153,7 +163,7 @@ def kernel_arguments(cell: np.ndarray, positions: np.ndarray, tol: float = DEFAU
     if cell.shape != (3, 3) or pos.shape[1] != 3:
         raise ValueError("cell must be 3x3 (columns = lattice vectors), positions (N, 3)")
     s_r, s_k = _cutoff_scales(float(tol))
-    xi_arg = -XI_FACTOR if xi is None else float(xi)
+    xi_arg = -xi_factor(pos.shape[0]) if xi is None else float(xi)
     return cell, pos, xi_arg, s_r, s_k, _BASIS, _BSYM
 
 

@@ -139,6 +139,14 @@ def motion_inputs(cell: np.ndarray, positions: np.ndarray, forces: np.ndarray,
     return cell, pos, force, strain
 
 
+def _motion_ewald(fixed: tuple, particles: int) -> tuple:
+    """A model's fixed kernel arguments after the positions, with the Ewald splitting factor
+    for ``particles`` per cell (``ewald.xi_factor``)."""
+    from colloidkit_builtin.hydrodynamics.ewald import xi_factor
+
+    return (-xi_factor(particles), *fixed[2:])
+
+
 def _fixed_ewald_arguments(ewald_tol: float) -> tuple:
     """The X-independent trailing arguments of the Ewald kernels (after cell, positions)."""
     from colloidkit_builtin.hydrodynamics.ewald import kernel_arguments
@@ -199,8 +207,8 @@ class FarField(Hydrodynamics):
         velocity, k = 0 omitted). The far-field blocks assume no overlap; nothing checks it."""
         from colloidkit_builtin.hydrodynamics.particle_kernels import far_field_motion
 
-        return far_field_motion(*motion_inputs(cell, positions, forces, rate_of_strain),
-                                *self._fixed[1:])
+        inputs = motion_inputs(cell, positions, forces, rate_of_strain)
+        return far_field_motion(*inputs, *_motion_ewald(self._fixed, inputs[1].shape[0]))
 
 
 class Stokesian(Hydrodynamics):
@@ -245,8 +253,9 @@ class Stokesian(Hydrodynamics):
         spheres touch or overlap."""
         from colloidkit_builtin.hydrodynamics.particle_kernels import stokesian_motion
 
+        inputs = motion_inputs(cell, positions, forces, rate_of_strain)
         vel, omega, stresslet, r_min = stokesian_motion(
-            *motion_inputs(cell, positions, forces, rate_of_strain), *self._fixed[1:])
+            *inputs, *_motion_ewald(self._fixed, inputs[1].shape[0]))
         if r_min <= 2.0:
             raise OverlapError(f"spheres overlap: closest centre distance {r_min:.6g} <= 2")
         return vel, omega, stresslet

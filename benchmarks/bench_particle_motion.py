@@ -19,9 +19,9 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
-import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+import timing  # noqa: E402
 
 from colloidkit.geometry import lattice as lat  # noqa: E402
 from colloidkit_builtin.hydrodynamics.ewald import grand_mobility  # noqa: E402
@@ -49,15 +49,8 @@ def scene(n: int, phi: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def per_call(fn, seconds: float) -> float:
-    """Median seconds per call over at least 3 calls and about ``seconds`` (after a warm-up)."""
-    fn()
-    times: list[float] = []
-    start = time.perf_counter()
-    while len(times) < 3 or time.perf_counter() - start < seconds:
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
+    """Median seconds per call over at least 3 calls and about ``seconds`` (``timing``)."""
+    return timing.per_call(fn, seconds, min_calls=3)
 
 
 def calls(far: FarField, full: Stokesian, cell: np.ndarray, pos: np.ndarray, tol: float

@@ -56,9 +56,9 @@ for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MK
 import argparse  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
-import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+from timing import per_call  # noqa: E402
 
 from colloidkit.config import load_config  # noqa: E402
 from colloidkit.core.registry import registry  # noqa: E402
@@ -83,18 +83,6 @@ CONFIG = "configs/fcc2_full.yaml"
 CELLS = {1: [1, 1, 1], 4: [2, 1, 2], 32: [2, 4, 4], 108: [3, 6, 6]}
 MODELS = ("dilute", "far_field", "stokesian")
 TARGET_MS = 20.0  # full SD at N = 32, one core
-
-
-def per_call(fn, seconds: float) -> float:
-    """Median seconds per call over at least 5 calls and about ``seconds`` (after a warm-up)."""
-    fn()
-    times: list[float] = []
-    start = time.perf_counter()
-    while len(times) < 5 or time.perf_counter() - start < seconds:
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
 
 
 def particle_state(n: int, kind: str):

@@ -74,6 +74,7 @@ import sys
 import time
 
 import numpy as np
+import timing
 
 PHI = 0.33
 FCC = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]])
@@ -93,15 +94,8 @@ def configurations(m: int = 2, rms: float = 0.1, seed: int = 7) -> tuple[float, 
 
 
 def per_call(fn, seconds: float = 1.0) -> float:
-    """Median seconds per call over at least 5 calls and about ``seconds``, after a warm-up."""
-    fn()
-    times: list[float] = []
-    start = time.perf_counter()
-    while len(times) < 5 or time.perf_counter() - start < seconds:
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
+    """Median seconds per call over at least 5 calls and about ``seconds`` (``timing``)."""
+    return timing.per_call(fn, seconds)
 
 
 # ----------------------------------------------------------------------------- colloidkit side

@@ -30,7 +30,7 @@ def _affine_trajectory(x0, r0, strains):
         f[0, 1] = g
         x = lat.lll_reduce(f @ x0)[0]
         cells.append(x)
-        pos.append(st.wrap(x, r0 @ f.T))
+        pos.append(sc.wrap_into_cell(x, r0 @ f.T))
     return np.array(pos), np.array(cells), np.asarray(strains, float)
 
 

@@ -218,12 +218,6 @@ def stacking_vector(cell: np.ndarray, span: int = 4) -> np.ndarray:
     return up[0]
 
 
-def wrap(cell: np.ndarray, positions: np.ndarray) -> np.ndarray:
-    """Positions moved by cell vectors into the cell (fractional coordinates in [0, 1))."""
-    f = np.linalg.solve(cell, np.asarray(positions, float).T)
-    return (cell @ (f - np.floor(f))).T
-
-
 @dataclass
 class Layers:
     """Layers normal to e2 of one frame: ``label`` (N,) 0..L-1 from the lowest, ``height`` (L,)

@@ -31,9 +31,10 @@ from colloidkit.engine.state import RunState
 from colloidkit.engine.symmetry import SymmetryWatch, watched_entries
 from colloidkit.geometry import lattice as lat
 from colloidkit.geometry.lattice_kernels import closest_distance
+from colloidkit.geometry.supercell import wrap_into_cell
 from colloidkit.integrators.base import all_finite
 from colloidkit.integrators.errors import IntegrationError
-from colloidkit.model.particle_scene import ParticleScene, wrapped_into_cell
+from colloidkit.model.particle_scene import ParticleScene
 from colloidkit.model.scene import NQ, Scene, relaxation_images
 
 #: A failure with spheres closer than this gap (units of a) is reported as driven to contact.
@@ -85,7 +86,7 @@ class Simulation:
         if self.particles:
             cell, r = config.lattice.initial_particles()
             self.x0 = lat.lll_reduce(cell)[0]
-            self.r0 = wrapped_into_cell(self.x0, r).ravel()
+            self.r0 = wrap_into_cell(self.x0, r).ravel()
             cycle = particle_cycle(config, self.x0)
         else:
             x0 = config.lattice.initial_basis() if lattice0 is None else np.array(lattice0, float)

@@ -42,6 +42,20 @@ def fractional(cell: np.ndarray, positions: np.ndarray) -> np.ndarray:
                            np.atleast_2d(np.asarray(positions, dtype=float)).T).T
 
 
+def wrapped_fractions(cell: np.ndarray, positions: np.ndarray) -> np.ndarray:
+    """Fractional coordinates X^-1 r (N, 3) of the positions reduced into [0, 1) (a value
+    rounded up to 1 by floor's round-off counts as 0)."""
+    f = fractional(cell, positions)
+    f -= np.floor(f)
+    f[f >= 1.0] = 0.0
+    return f
+
+
+def wrap_into_cell(cell: np.ndarray, positions: np.ndarray) -> np.ndarray:
+    """Cartesian positions (N, 3) moved by lattice vectors into the cell (``wrapped_fractions``)."""
+    return wrapped_fractions(cell, positions) @ np.asarray(cell, dtype=float).T
+
+
 def check_positions(cell: np.ndarray, positions: np.ndarray) -> None:
     """Raise LatticeError if a position lies outside the cell (a fractional coordinate outside
     [0, 1), up to FRACTION_SLACK) or two spheres (radius 1) overlap, centre distance <= 2, for

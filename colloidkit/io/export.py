@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from colloidkit.geometry.supercell import wrapped_fractions
 from colloidkit.io.files import atomic_path, check_run_files
 
 #: Particle diameter written to GSD files [a]: spheres of radius 1.
@@ -47,16 +48,6 @@ def xyz_frames(lattices: np.ndarray, times: np.ndarray, strains: np.ndarray, blo
                    f"strain={g:.10g} pbc=\"T T T\"\n")
         out.extend(f"C {p[0]:.8f} {p[1]:.8f} {p[2]:.8f}\n" for p in pos)
     return "".join(out)
-
-
-def wrapped_fractions(cell: np.ndarray, positions: np.ndarray) -> np.ndarray:
-    """Fractional coordinates X^-1 r (N, 3) of the positions reduced into [0, 1) (a value
-    rounded up to 1 by floor's round-off counts as 0)."""
-    f = np.linalg.solve(np.asarray(cell, dtype=float),
-                        np.atleast_2d(np.asarray(positions, dtype=float)).T).T
-    f -= np.floor(f)
-    f[f >= 1.0] = 0.0
-    return f
 
 
 def block_of_particles(cell: np.ndarray, positions: np.ndarray, block: int = 1

@@ -35,12 +35,6 @@ def positions_of(y: np.ndarray) -> np.ndarray:
     return y[9 + NQ:].reshape(-1, 3)
 
 
-def wrapped_into_cell(cell: np.ndarray, positions: np.ndarray) -> np.ndarray:
-    """Positions moved by lattice vectors into the cell, fractional coordinates in [0, 1)."""
-    frac = np.linalg.solve(cell, positions.T)
-    return (cell @ (frac - np.floor(frac))).T
-
-
 @dataclass
 class ParticleScene:
     """Potential and hydrodynamics of N free particles under controlled shear rate ``control``.

@@ -8,7 +8,7 @@ import numpy as np
 from colloidkit.core.interfaces import Monitor, Restart
 from colloidkit.engine.state import RunState
 from colloidkit.geometry import lattice as lat
-from colloidkit.model.particle_scene import wrapped_into_cell
+from colloidkit.geometry.supercell import wrap_into_cell
 from colloidkit.model.scene import NQ
 
 #: The basis is LLL-reduced again once its summed squared lengths grow by this factor.
@@ -38,7 +38,7 @@ class BasisReduction(Monitor):
         if run.positions is not None:
             # particles move into the new cell by lattice vectors; their imposed-flow velocity
             # changes by that of the image cell (Lees-Edwards), so the rate is evaluated anew
-            y[9 + NQ:] = wrapped_into_cell(reduced, run.positions).ravel()
+            y[9 + NQ:] = wrap_into_cell(reduced, run.positions).ravel()
             return Restart(y, resume="restart")
         f = run.f.copy()
         f[:9] = (f[:9].reshape(3, 3) @ u).ravel()
